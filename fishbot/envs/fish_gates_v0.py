@@ -1,0 +1,265 @@
+"""``fishbot/FishGates-v0``: robotic fish swimming through gate frames, single- and multi-fish.
+
+A behaviour change of this env makes a ``v1`` file next to this one; this one is not edited.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import VectorEnv
+
+from fishbot import schema
+from fishbot.envs.school import FishSchool
+
+ENV_ID = "fishbot/FishGates-v0"
+RENDER_CAMERAS = ("chase", "overview")
+
+
+def _single_spaces(school: FishSchool) -> tuple[spaces.Dict, spaces.Box]:
+    obs: dict[str, spaces.Space] = {}
+    if school.observe_fpv:
+        h, w = school.scene_config.fpv_height, school.scene_config.fpv_width
+        obs["pixels"] = spaces.Dict({"fpv": spaces.Box(0, 255, (h, w, 3), dtype=np.uint8)})
+    obs["agent_pos"] = spaces.Box(-np.inf, np.inf, (len(schema.STATE_NAMES),), dtype=np.float32)
+    if school.observe_gate_pose:
+        obs["gate_pose"] = spaces.Box(-np.inf, np.inf, (len(schema.GATE_POSE_NAMES),), dtype=np.float32)
+    return spaces.Dict(obs), spaces.Box(schema.ACTION_LOW, schema.ACTION_HIGH, dtype=np.float32)
+
+
+class FishGatesEnv(gym.Env):
+    """One robotic boxfish swims through red rectangular gates, seeing only its first-person camera.
+
+    The fish is a boxfish-like rigid body (0.32 m hull, tail and pectoral fins, keel) in an underwater
+    MuJoCo scene (blue-green fog, haze, sandy seabed). Tracks are the paper's (§3.2): ``straight``
+    (8 gates, 50 m), ``s_curve`` (10 gates, 90 m), ``circle`` (r = 16 m, 14 gates, start at the centre,
+    3 laps = 42 passages), ``noisy_s_curve`` (15 gates, 140 m, random heights), plus ``short``
+    (3 gates) and any :class:`~fishbot.tracks.TrackSpec` (e.g. :func:`~fishbot.tracks.random_track_spec`).
+
+    ## Action space
+    ``Box(low=[-0.5, -0.5, -0.5, -1.0], high=[1.5, 0.5, 0.5, 1.0], float32)``: the body-frame
+    velocity command ``[u, v, w, r]`` — surge, sway, heave (m/s) and yaw rate (rad/s). Out-of-bound
+    values are clipped to these bounds; a wrong shape or a NaN/inf raises ``ValueError``. Roll and
+    pitch are self-stabilised. ``motion_mode="kinematic"`` integrates the command through the paper's
+    kinematic model (Eq. 1-5); ``"dynamic"`` feeds it to the motion controller of a MuJoCo rigid body
+    with the ellipsoid fluid model (added mass, drag), neutral buoyancy and thrust/torque servos.
+
+    ## Observation space
+    ``Dict`` with ``pixels: {fpv: uint8 (H, W, 3)}`` (when ``observe_fpv``), ``agent_pos: float32 (8,)``
+    = ``[u, v, w, p, q, r, roll, pitch]`` and, when ``observe_gate_pose``, ``gate_pose: float32 (4,)`` =
+    ``[r, θ, ψ, φ_rel]`` of the next gate in the body frame (Bonatti's convention, see
+    :func:`fishbot.envs.task.gate_pose_label`). LeRobot maps them to ``observation.images.fpv``,
+    ``observation.state`` and ``observation.gate_pose``.
+
+    ## Rewards
+    ``reward = reward_gate + reward_collision`` with ``reward_gate = 1 / n_gates`` per gate passed
+    (``n_gates`` counts passages: laps × gates), so an episode's summed reward is the fraction of
+    gates passed; ``reward_collision = -collision_penalty`` per new contact with a frame or a fish
+    (default 0). Both terms are in ``info``.
+
+    A gate counts only when the fish centre crosses the gate plane forwards inside the opening.
+    A forward crossing outside the opening but within ``miss_window`` (3 m) of the centre skips it
+    (``gates_missed``); backward crossings count for nothing. Contact onsets with a frame are
+    ``gate_collisions``, with another fish ``fish_collisions``.
+
+    ## Episode end
+    Terminated when every gate has been passed (``is_success``) or the track's last gate was
+    handled with misses (``track_end``), the fish leaves the arena (track box + 15 m,
+    ``out_of_arena``), makes no progress towards its gate for ``stuck_time`` s (``stuck``), or the
+    simulation diverges (NaN state, ``diverged``: the episode ends instead of the process).
+    Truncated at ``max_episode_steps`` (default: the path length at 0.4 m/s plus 20 s).
+
+    ## Info
+    Every step: ``is_success``, ``gates_passed``, ``gates_missed``, ``n_gates``, ``collisions``,
+    ``gate_collisions``, ``fish_collisions``, ``seabed_contacts``, ``fish_pose`` ``[x, y, z, roll,
+    pitch, yaw]``, ``target_gate``, ``diverged``, ``termination``, ``reward_gate``,
+    ``reward_collision``; at reset also ``randomization`` (the drawn values) when enabled.
+
+    ## Arguments
+    * ``task``: track name (``fishbot.tracks.TRACKS``) or a ``TrackSpec``. Default ``noisy_s_curve``.
+    * ``motion_mode``: ``"kinematic"`` (default) or ``"dynamic"``.
+    * ``fpv_width``, ``fpv_height``: FPV resolution (default 64 × 64).
+    * ``observe_fpv``: include the image (default True; False is a fast state-only env).
+    * ``observe_gate_pose``: include the privileged gate-pose label (default False).
+    * ``randomize``: draw water colour, fog density, light, gate colour and start pose at each reset.
+    * ``gate_width``, ``gate_height``: override the opening size (m).
+    * ``control_dt`` (0.1 s), ``substeps`` (10): control period and physics substeps per step.
+    * ``max_episode_steps``: time limit in steps.
+    * ``task_params``: :class:`~fishbot.envs.task.TaskParams` (``stuck_time``, ``collision_penalty``...).
+    * ``render_mode``: ``"rgb_array"`` or None; ``render_camera``: ``"chase"`` (default) or ``"overview"``.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012  (gymnasium's contract)
+
+    def __init__(self, render_mode: str | None = None, render_camera: str = "chase", **kwargs: Any):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if render_camera not in RENDER_CAMERAS:
+            raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
+        if kwargs.get("n_fish", 1) != 1:
+            raise ValueError("FishGatesEnv is single-fish; use FishSchoolVectorEnv (gym.make_vec) for n_fish > 1")
+        kwargs.pop("n_fish", None)
+        self._init_kwargs = {"render_mode": render_mode, "render_camera": render_camera, **kwargs}
+        self.school = FishSchool(n_fish=1, **kwargs)
+        self.render_mode = render_mode
+        self.render_camera = render_camera
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.school.control_dt))}
+        self.observation_space, self.action_space = _single_spaces(self.school)
+        self._max_episode_steps = self.school.max_episode_steps
+        self.task = self.school.track.spec.name
+        self.task_description = f"swim through the gates of the {self.task} track"
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        super().reset(seed=seed)
+        s = self.school
+        # All randomness comes from the env's np_random (seeded by gymnasium's reset).
+        s.rng = self.np_random
+        s.reset()
+        info = self._info()
+        if s.randomize:
+            info["randomization"] = s.randomization_values
+        return s.observation(0), info
+
+    def step(self, action: np.ndarray) -> tuple[dict, float, bool, bool, dict]:
+        s = self.school
+        if s.done[0]:
+            raise RuntimeError("step() called on a finished episode; call reset() first")
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (4,):
+            raise ValueError(f"action must have shape (4,) = [u, v, w, r], got {a.shape}")
+        out = s.step(a[None])
+        info = self._info()
+        info["reward_gate"] = float(out["reward_gate"][0])
+        info["reward_collision"] = float(out["reward_collision"][0])
+        return s.observation(0), float(out["reward"][0]), bool(out["terminated"][0]), bool(out["truncated"][0]), info
+
+    def _info(self) -> dict:
+        return {k: (v[0].item() if v[0].ndim == 0 and hasattr(v[0], "item") else v[0]) for k, v in self.school.info().items()}
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            return None
+        return self.school.render_chase(0) if self.render_camera == "chase" else self.school.render_overview()
+
+    def close(self) -> None:
+        self.school.close()
+
+    def __getstate__(self) -> dict:
+        # GL contexts cannot be pickled: carry the constructor arguments and rebuild.
+        return {"init_kwargs": self._init_kwargs}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state["init_kwargs"])
+
+
+class FishSchoolVectorEnv(VectorEnv):
+    """N fish in one shared simulation, as a ``VectorEnv`` with ``num_envs = n_fish``.
+
+    Each sub-env is one fish's view of the same scene (its own FPV camera), so a batch policy drives
+    all fish and every fish counts as one episode in ``lerobot-eval``. Spaces, rewards, ``info``
+    keys and episode ends are per fish and as documented on :class:`FishGatesEnv`; fish-fish
+    contacts count as ``fish_collisions``. A fish that finishes is frozen in place as a ghost (no
+    contacts, zero reward, ``terminated``/``truncated`` reported once); there is no autoreset: the
+    episode of the whole school ends when every fish is done, and ``reset()`` restarts all of them.
+    ``reset(seed=[...])`` seeds the scene from the first seed.
+
+    Arguments: ``n_fish`` (default 3) plus those of :class:`FishGatesEnv`.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": None}  # noqa: RUF012
+
+    def __init__(
+        self, n_fish: int = 3, render_mode: str | None = None, render_camera: str = "chase", **kwargs: Any
+    ):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if render_camera not in RENDER_CAMERAS:
+            raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
+        kwargs.pop("num_envs", None)
+        self._init_kwargs = {"n_fish": n_fish, "render_mode": render_mode, "render_camera": render_camera, **kwargs}
+        self.school = FishSchool(n_fish=n_fish, **kwargs)
+        self.num_envs = self.school.n_fish
+        self.render_mode = render_mode
+        self.render_camera = render_camera
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.school.control_dt))}
+        self.single_observation_space, self.single_action_space = _single_spaces(self.school)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        self._max_episode_steps = self.school.max_episode_steps
+        self.task = self.school.track.spec.name
+        self.task_description = f"swim through the gates of the {self.task} track"
+        self._np_random = None
+
+    def _obs(self) -> dict:
+        s = self.school
+        obs: dict = {}
+        if s.observe_fpv:
+            obs["pixels"] = {"fpv": np.stack([s.fpv(i) for i in range(s.n_fish)])}
+        obs["agent_pos"] = s.fish_state()
+        if s.observe_gate_pose:
+            obs["gate_pose"] = s.gate_pose()
+        return obs
+
+    def _info(self, extra: dict | None = None) -> dict:
+        info = self.school.info()
+        if extra:
+            info.update(extra)
+        for k in list(info):
+            info[f"_{k}"] = np.ones(self.num_envs, dtype=bool)
+        return info
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        if isinstance(seed, list | tuple):
+            seed = seed[0] if len(seed) else None
+        if seed is not None or self._np_random is None:
+            self._np_random, _ = gym.utils.seeding.np_random(seed)
+        s = self.school
+        s.rng = self._np_random
+        s.reset()
+        info = self._info()
+        if s.randomize:
+            info["randomization"] = s.randomization_values
+        return self._obs(), info
+
+    def step(self, actions: np.ndarray) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
+        out = self.school.step(actions)
+        info = self._info({"reward_gate": out["reward_gate"], "reward_collision": out["reward_collision"]})
+        return self._obs(), out["reward"], out["terminated"], out["truncated"], info
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """Per-fish chase frames (or the overview frame once per fish)."""
+        if self.render_mode is None:
+            return None
+        s = self.school
+        if self.render_camera == "overview":
+            frame = s.render_overview()
+            return tuple(frame for _ in range(s.n_fish))
+        return tuple(s.render_chase(i) for i in range(s.n_fish))
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Per-fish values of an attribute or method (what SyncVectorEnv.call gives LeRobot)."""
+        if name == "render":
+            frames = self.render()
+            return frames if frames is not None else (None,) * self.num_envs
+        value = getattr(self, name)
+        if callable(value):
+            value = value(*args, **kwargs)
+        return tuple(value for _ in range(self.num_envs))
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        return self.call(name)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.school.close()
+
+    def __getstate__(self) -> dict:
+        return {"init_kwargs": self._init_kwargs}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state["init_kwargs"])

@@ -1,0 +1,374 @@
+"""The shared simulation behind both env flavours: N fish, one MuJoCo scene, one track.
+
+:class:`FishSchool` owns the physics, motion modes, gate trackers and randomisation. The gymnasium
+wrappers in :mod:`fishbot.envs.fish_gates_v0` (one fish as a ``gym.Env``, N fish as a
+``gym.vector.VectorEnv``) only translate its per-fish arrays to their APIs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import mujoco
+import numpy as np
+
+from fishbot import schema
+from fishbot.envs.task import GateTracker, TaskParams, gate_pose_label
+from fishbot.sim import kinematics
+from fishbot.sim import scene as sc
+from fishbot.sim.controller import MotionController
+from fishbot.sim.physics import FishPhysics
+from fishbot.tracks import GateSize, Track, TrackSpec, build_track, get_track_spec, with_gate_size
+
+MOTION_MODES = ("kinematic", "dynamic")
+ATTITUDE_GAIN_KINEMATIC = 2.0
+"""Kinematic mode's roll/pitch self-stabilisation: p = -k φ, q = -k θ (1/s)."""
+MIN_MEAN_SPEED = 0.4
+"""Time limit: the path length at this speed (m/s), plus 20 s."""
+_DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)
+
+
+@dataclass(frozen=True)
+class Randomization:
+    """Domain-randomisation ranges, drawn at every reset when enabled (values land in ``info``)."""
+
+    water_rgb_low: tuple[float, float, float] = (0.0, 0.15, 0.2)
+    """Lower corner of the water (fog) colour box."""
+    water_rgb_high: tuple[float, float, float] = (0.15, 0.45, 0.5)
+    """Upper corner of the water (fog) colour box."""
+    fog_end: tuple[float, float] = (14.0, 40.0)
+    """Range of the distance where fog becomes opaque (m); lower is murkier."""
+    light: tuple[float, float] = (0.3, 0.8)
+    """Range of the sun's diffuse intensity."""
+    gate_rgb_jitter: float = 0.12
+    """Max per-channel jitter of the gate colour."""
+    start_xy: float = 0.3
+    """Half-range of the start-position jitter across and along the track (m)."""
+    start_yaw: float = 0.15
+    """Half-range of the start-heading jitter (rad)."""
+
+
+def path_length(track: Track) -> float:
+    """Length of the polyline start → gates in sequence order (m)."""
+    pts = np.vstack([track.start_pos[None], track.gate_pos[track.sequence]])
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+
+def lane_offsets(n_fish: int, gate: GateSize) -> np.ndarray:
+    """Lateral lane of each fish inside the opening (m): up to three lanes, then rows behind."""
+    lanes = min(n_fish, 3)
+    spacing = min(0.45, gate.width * 0.28) if lanes > 1 else 0.0
+    return np.array([((i % lanes) - (lanes - 1) / 2) * spacing for i in range(n_fish)])
+
+
+class FishSchool:
+    """N fish swimming one track in one shared MuJoCo simulation.
+
+    Args are documented on :class:`fishbot.envs.fish_gates_v0.FishGatesEnv`.
+    """
+
+    def __init__(
+        self,
+        task: str | TrackSpec = "noisy_s_curve",
+        n_fish: int = 1,
+        motion_mode: str = "kinematic",
+        fpv_width: int = 64,
+        fpv_height: int = 64,
+        observe_fpv: bool = True,
+        observe_gate_pose: bool = False,
+        randomize: bool = False,
+        randomization: Randomization | None = None,
+        gate_width: float | None = None,
+        gate_height: float | None = None,
+        control_dt: float = 0.1,
+        substeps: int = 10,
+        max_episode_steps: int | None = None,
+        task_params: TaskParams | None = None,
+        scene: sc.SceneConfig | None = None,
+    ):
+        spec = get_track_spec(task) if isinstance(task, str) else task
+        if not isinstance(spec, TrackSpec):
+            raise TypeError(f"task must be a track name or a TrackSpec, got {type(task).__name__}")
+        if gate_width is not None or gate_height is not None:
+            spec = with_gate_size(
+                spec,
+                GateSize(
+                    width=spec.gate.width if gate_width is None else gate_width,
+                    height=spec.gate.height if gate_height is None else gate_height,
+                    bar=spec.gate.bar,
+                ),
+            )
+        if not isinstance(n_fish, int | np.integer) or n_fish < 1:
+            raise ValueError(f"n_fish must be an integer >= 1, got {n_fish!r}")
+        if motion_mode not in MOTION_MODES:
+            raise ValueError(f"motion_mode must be one of {MOTION_MODES}, got {motion_mode!r}")
+        if not (math.isfinite(control_dt) and 0 < control_dt <= 1.0):
+            raise ValueError(f"control_dt must be in (0, 1] s, got {control_dt!r}")
+        if not isinstance(substeps, int) or substeps < 1:
+            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+        self.track = build_track(spec)  # validates the spec
+        self.n_fish = int(n_fish)
+        self.motion_mode = motion_mode
+        self.observe_fpv = observe_fpv
+        self.observe_gate_pose = observe_gate_pose
+        self.randomize = randomize
+        self.randomization = randomization or Randomization()
+        self.control_dt = control_dt
+        self.substeps = substeps
+        self.params = task_params or TaskParams()
+        base_scene = scene or sc.SceneConfig()
+        self.scene_config = sc.SceneConfig(
+            **{**asdict(base_scene), "fpv_width": fpv_width, "fpv_height": fpv_height, "timestep": control_dt / substeps}
+        )
+        self.lanes = lane_offsets(self.n_fish, spec.gate)
+        self.default_start = self._start_poses()
+        xml = sc.build_mjcf(self.track, self.n_fish, self.scene_config, self.default_start)
+        self.mjcf = xml
+        self.physics = FishPhysics(
+            xml,
+            self.n_fish,
+            (self.scene_config.fpv_height, self.scene_config.fpv_width),
+            (self.scene_config.overview_height, self.scene_config.overview_width),
+        )
+        m = self.physics.model
+        self._hull_geoms = np.array([m.geom(f"{sc.fish_body(i)}_hull").id for i in range(self.n_fish)])
+        self._gate_geoms = np.array([j for j in range(m.ngeom) if m.geom(j).name.startswith("gate")])
+        self._base_gate_rgba = m.geom_rgba[self._gate_geoms].copy()
+        self._sun = m.light("sun").id
+        self.max_episode_steps = max_episode_steps or int(
+            math.ceil((path_length(self.track) / MIN_MEAN_SPEED + 20.0) / control_dt)
+        )
+        self.controller = MotionController(self.n_fish, control_dt)
+        self.rng = np.random.default_rng()
+        self.tracker: GateTracker
+        self.randomization_values: dict[str, list[float] | float] = {}
+        self._reset_state()
+
+    # --- episode ----------------------------------------------------------------------------------
+    def _start_poses(self) -> np.ndarray:
+        t = self.track
+        yaw = t.start_yaw
+        fwd = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+        lanes = min(self.n_fish, 3)
+        poses = np.zeros((self.n_fish, 6))
+        for i in range(self.n_fish):
+            poses[i, :3] = t.start_pos + left * self.lanes[i] - fwd * 1.2 * (i // lanes)
+            poses[i, 5] = yaw
+        return poses
+
+    def _reset_state(self) -> None:
+        n = self.n_fish
+        self.steps = 0
+        self.done = np.zeros(n, dtype=bool)
+        self.success = np.zeros(n, dtype=bool)
+        self.reason = np.array([""] * n, dtype=object)
+        self.diverged = np.zeros(n, dtype=bool)
+        self._kin_pose = self.default_start.copy()
+        self._kin_nu = np.zeros((n, 6))
+        self._last_fpv: list[np.ndarray | None] = [None] * n
+        self.tracker = GateTracker(self.track, n, self.params, self.control_dt, self.lanes)
+        self._warnings = 0
+
+    def reset(self, seed: int | None = None) -> None:
+        """Start a new episode; ``seed`` re-seeds the school's generator (all fish share it)."""
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+        self._reset_state()
+        start = self.default_start.copy()
+        m = self.physics.model
+        m.geom_contype[self._hull_geoms] = 1
+        m.geom_conaffinity[self._hull_geoms] = 1
+        if self.randomize:
+            start = self._apply_randomization(start)
+        self._kin_pose = start
+        self.physics.reset(start)
+        self.controller.reset()
+
+    def _apply_randomization(self, start: np.ndarray) -> np.ndarray:
+        r, rng, m = self.randomization, self.rng, self.physics.model
+        water = rng.uniform(r.water_rgb_low, r.water_rgb_high)
+        fog_end = rng.uniform(*r.fog_end)
+        light = rng.uniform(*r.light)
+        jitter = rng.uniform(-r.gate_rgb_jitter, r.gate_rgb_jitter, size=3)
+        m.vis.rgba.fog[:3] = water
+        m.vis.rgba.haze[:3] = np.minimum(water + 0.15, 1.0)
+        m.vis.map.fogend = fog_end
+        m.light_diffuse[self._sun] = light
+        rgba = self._base_gate_rgba.copy()
+        rgba[:, :3] = np.clip(rgba[:, :3] + jitter, 0, 1)
+        m.geom_rgba[self._gate_geoms] = rgba
+        m.mat_rgba[m.material("gate_mat").id, :3] = np.clip(self.scene_config.gate_rgb + jitter, 0, 1)
+        d_xy = rng.uniform(-r.start_xy, r.start_xy, size=(self.n_fish, 2))
+        d_yaw = rng.uniform(-r.start_yaw, r.start_yaw, size=self.n_fish)
+        start = start.copy()
+        start[:, :2] += d_xy
+        start[:, 5] = kinematics.wrap_angle(start[:, 5] + d_yaw)
+        self.randomization_values = {
+            "water_rgb": water.tolist(),
+            "fog_end": float(fog_end),
+            "light": float(light),
+            "gate_rgb_jitter": jitter.tolist(),
+            "start_dxy": d_xy.tolist(),
+            "start_dyaw": d_yaw.tolist(),
+        }
+        return start
+
+    # --- stepping ---------------------------------------------------------------------------------
+    def validate_action(self, action: np.ndarray) -> np.ndarray:
+        """Check shape and finiteness, then clip to the documented bounds."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (self.n_fish, 4):
+            raise ValueError(
+                f"action must have shape ({self.n_fish}, 4) = (n_fish, [u, v, w, r]), got {a.shape}"
+            )
+        if not np.isfinite(a).all():
+            bad = sorted({int(i) for i in np.argwhere(~np.isfinite(a))[:, 0]})
+            raise ValueError(
+                f"action for fish {bad} contains NaN or inf: {a[bad].tolist()}; every component must be a finite "
+                f"number (bounds low={schema.ACTION_LOW.tolist()}, high={schema.ACTION_HIGH.tolist()})"
+            )
+        return np.clip(a, schema.ACTION_LOW, schema.ACTION_HIGH)
+
+    def step(self, action: np.ndarray) -> dict[str, np.ndarray]:
+        """Advance one control step. Returns per-fish arrays (see the env docstrings)."""
+        cmd = self.validate_action(action)
+        active = ~self.done
+        cmd[~active] = 0.0
+        ph = self.physics
+        prev_pos = ph.positions()
+        diverged_now = False
+        if self.motion_mode == "kinematic":
+            pose = self._kin_pose
+            nu = np.zeros((self.n_fish, 6))
+            nu[:, :3] = cmd[:, :3]
+            nu[:, 5] = cmd[:, 3]
+            nu[:, 3] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 3]
+            nu[:, 4] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 4]
+            nu[~active] = 0.0
+            try:
+                new_pose = kinematics.integrate(pose, nu, self.control_dt)
+            except kinematics.KinematicSingularityError:
+                new_pose, diverged_now = pose, True
+            if not np.isfinite(new_pose).all():
+                new_pose, diverged_now = pose, True
+            self._kin_pose, self._kin_nu = new_pose, nu
+            ph.set_poses(new_pose, nu)
+            ph.forward_kinematics()
+        else:
+            ph.set_servo_targets(self.controller.servo_targets(cmd, ph.body_velocities()))
+            ph.step(self.substeps)
+            warnings = sum(int(ph.data.warning[w].number) for w in _DIVERGENCE_WARNINGS)
+            if warnings > self._warnings or not ph.is_finite():
+                diverged_now = True
+            self._warnings = warnings
+        self.steps += 1
+        new_pos = ph.positions()
+        if diverged_now:
+            new_pos = prev_pos  # no gate counts on a blown-up state
+        events = self.tracker.update(prev_pos, new_pos, ph.contact_flags(), active)
+        n_targets = self.tracker.n_targets
+        r_gate = events["passed_now"] / n_targets
+        r_coll = -self.params.collision_penalty * events["new_collisions"]
+        reward = r_gate + r_coll
+        finished = self.tracker.finished() & active
+        all_passed = self.tracker.passed >= n_targets
+        terminated = active & (finished | events["out_of_arena"] | events["stuck"] | diverged_now)
+        truncated = active & ~terminated & (self.steps >= self.max_episode_steps)
+        self.success |= all_passed & active
+        for i in np.flatnonzero(terminated | truncated):
+            if diverged_now:
+                self.reason[i] = "diverged"
+            elif finished[i]:
+                self.reason[i] = "success" if all_passed[i] else "track_end"
+            elif events["out_of_arena"][i]:
+                self.reason[i] = "out_of_arena"
+            elif events["stuck"][i]:
+                self.reason[i] = "stuck"
+            else:
+                self.reason[i] = "time_limit"
+        if diverged_now:
+            self.diverged |= active
+        newly_done = terminated | truncated
+        if newly_done.any():
+            self.done |= newly_done
+            # Finished fish stay where they are as ghosts: no contacts, so they never block the others.
+            ph.model.geom_contype[self._hull_geoms[newly_done]] = 0
+            ph.model.geom_conaffinity[self._hull_geoms[newly_done]] = 0
+        return {
+            "reward": reward,
+            "reward_gate": r_gate,
+            "reward_collision": r_coll,
+            "terminated": terminated,
+            "truncated": truncated,
+            "active": active,
+        }
+
+    # --- observations -----------------------------------------------------------------------------
+    def fish_state(self) -> np.ndarray:
+        """``observation.state`` (N, 8): [u, v, w, p, q, r, roll, pitch] (schema.STATE_NAMES)."""
+        if self.motion_mode == "kinematic":
+            vel, att = self._kin_nu, self._kin_pose[:, 3:5]
+        else:
+            vel, att = self.physics.body_velocities(), self.physics.poses()[:, 3:5]
+        return np.concatenate([vel, att], axis=1).astype(np.float32)
+
+    def poses(self) -> np.ndarray:
+        """True fish poses (N, 6) [x, y, z, roll, pitch, yaw]."""
+        return self._kin_pose.copy() if self.motion_mode == "kinematic" else self.physics.poses()
+
+    def gate_pose(self) -> np.ndarray:
+        """Gate-pose label (N, 4) of each fish's target gate (its lane's aim point is not used)."""
+        ph = self.physics
+        pose = self.poses()
+        g = self.tracker.target_gates()
+        return gate_pose_label(pose[:, :3], ph.rotations(), pose[:, 5], self.track.gate_pos[g], self.track.gate_yaw[g])
+
+    def fpv(self, i: int) -> np.ndarray:
+        """FPV frame of fish ``i``; a finished fish keeps its last frame (nothing to see, no cost)."""
+        if self.done[i] and self._last_fpv[i] is not None:
+            return self._last_fpv[i]
+        img = self.physics.render_fpv(i)
+        self._last_fpv[i] = img
+        return img
+
+    def observation(self, i: int) -> dict:
+        """The observation dict of fish ``i`` (keys as documented on the env)."""
+        obs: dict = {}
+        if self.observe_fpv:
+            obs["pixels"] = {"fpv": self.fpv(i)}
+        obs["agent_pos"] = self.fish_state()[i]
+        if self.observe_gate_pose:
+            obs["gate_pose"] = self.gate_pose()[i]
+        return obs
+
+    def info(self) -> dict[str, np.ndarray]:
+        """Per-fish info arrays."""
+        t = self.tracker
+        return {
+            "is_success": self.success.copy(),
+            "gates_passed": t.passed.copy(),
+            "gates_missed": t.missed.copy(),
+            "n_gates": np.full(self.n_fish, t.n_targets),
+            "collisions": t.gate_collisions + t.fish_collisions,
+            "gate_collisions": t.gate_collisions.copy(),
+            "fish_collisions": t.fish_collisions.copy(),
+            "seabed_contacts": t.seabed_contacts.copy(),
+            "fish_pose": self.poses(),
+            "target_gate": t.target.copy(),
+            "diverged": self.diverged.copy(),
+            "termination": self.reason.copy(),
+        }
+
+    def render_chase(self, i: int) -> np.ndarray:
+        """Chase-camera frame behind fish ``i`` (fog on, as the fish sees the water)."""
+        return self.physics.render_camera(f"{sc.fish_body(i)}_chase", fog=True)
+
+    def render_overview(self) -> np.ndarray:
+        """Top-down overview frame (fog off)."""
+        return self.physics.render_camera("overview", fog=False)
+
+    def close(self) -> None:
+        """Free the renderers."""
+        self.physics.close()

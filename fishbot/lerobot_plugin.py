@@ -1,0 +1,1 @@
+import fishbot.envs  # noqa: F401

@@ -1,0 +1,38 @@
+"""The one home of fishbot's action/state schema and LeRobot feature keys.
+
+The env's spaces, the expert, the coming recorder and the policies all read these; nothing else
+restates them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ACTION_NAMES = ("u", "v", "w", "r")
+"""Action: body-frame velocity command — surge u, sway v, heave w (m/s) and yaw rate r (rad/s)."""
+ACTION_LOW = np.array([-0.5, -0.5, -0.5, -1.0], dtype=np.float32)
+"""Lower bounds of the action (out-of-bound actions are clipped to these)."""
+ACTION_HIGH = np.array([1.5, 0.5, 0.5, 1.0], dtype=np.float32)
+"""Upper bounds of the action."""
+
+STATE_NAMES = ("u", "v", "w", "p", "q", "r", "roll", "pitch")
+"""``observation.state``: body velocities [u, v, w] (m/s), [p, q, r] (rad/s), roll and pitch (rad).
+
+Position and yaw are left out on purpose: a vision policy must not read where the gates are.
+"""
+
+GATE_POSE_NAMES = ("r", "theta", "psi", "phi_rel")
+"""Gate-pose label [r, θ, ψ, φ_rel] of the next gate in the fish body frame (Bonatti et al. 2020)."""
+GATE_POSE_RANGES = np.array(
+    [[0.1, 20.0], [-0.668, 0.668], [np.pi / 2 - 0.668, np.pi / 2 + 0.668], [-np.pi, 0.0]], dtype=np.float32
+)
+"""Bonatti's ranges of the label components (used to map them to [-1, 1] where a policy wants it)."""
+
+# LeRobot keys (dataset and policy side) and the env-side names lerobot-eval maps to them.
+KEY_IMAGE = "observation.images.fpv"
+KEY_STATE = "observation.state"
+KEY_GATE_POSE = "observation.gate_pose"
+KEY_ACTION = "action"
+ENV_KEY_IMAGE = "pixels/fpv"
+ENV_KEY_STATE = "agent_pos"
+ENV_KEY_GATE_POSE = "gate_pose"

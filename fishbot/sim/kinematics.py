@@ -1,0 +1,163 @@
+"""Robotic-fish kinematic model: Eq. 1-5 of Wang et al. (the fish paper), in pure numpy.
+
+Frames and symbols follow the paper:
+
+* inertial frame ``E-ξηζ`` (here: x east, y north, z up) and body frame ``O-xyz`` (x forward, y left,
+  z up) with its origin at the fish's centroid;
+* pose ``η = [ξ, η, ζ, φ, θ, ψ]``: inertial position and roll φ, pitch θ, yaw ψ (rotation order
+  ψ → θ → φ, i.e. ``R = Rz(ψ) Ry(θ) Rx(φ)``);
+* body velocity ``ν = [u, v, w, p, q, r]``: surge, sway, heave and the body angular rates.
+
+Eq. 1: ``[ξ̇, η̇, ζ̇]ᵀ = S [u, v, w]ᵀ`` with ``S⁻¹ = Sᵀ`` as printed in Eq. 2.
+Eq. 3: ``[φ̇, θ̇, ψ̇]ᵀ = C [p, q, r]ᵀ``; C is singular at θ = ±90° (gimbal lock), where a clear error is raised.
+Eq. 4: ``η̇ = J(η) ν`` with ``J = diag(S, C)``; Eq. 5 is its expansion.
+
+Every function accepts one pose of shape ``(6,)`` or a batch ``(N, 6)``; no simulator is imported here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+POSE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")
+"""Names of the pose components ``[ξ, η, ζ, φ, θ, ψ]``."""
+BODY_VELOCITY_NAMES = ("u", "v", "w", "p", "q", "r")
+"""Names of the body-velocity components ``[u, v, w, p, q, r]``."""
+
+GIMBAL_LOCK_MARGIN = 1e-6
+"""|cos θ| below this is treated as the θ = ±90° singularity of C (Eq. 3)."""
+
+
+class KinematicSingularityError(ValueError):
+    """Raised when C (Eq. 3) is evaluated at pitch θ = ±90°, where 1/cos θ is undefined."""
+
+
+def _angles(attitude: np.ndarray) -> tuple[np.ndarray, ...]:
+    phi, theta, psi = attitude[..., 0], attitude[..., 1], attitude[..., 2]
+    return np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta), np.sin(psi), np.cos(psi)
+
+
+def rotation_S(attitude: np.ndarray) -> np.ndarray:
+    """Body→inertial rotation S of Eq. 1-2 for attitude ``[φ, θ, ψ]`` (shape (3,) or (N, 3)).
+
+    Returns:
+        S with shape (3, 3) or (N, 3, 3). It is orthogonal: ``S⁻¹ = Sᵀ`` (Eq. 2 prints Sᵀ).
+    """
+    attitude = np.asarray(attitude, dtype=np.float64)
+    sf, cf, st, ct, sp, cp = _angles(attitude)
+    S = np.empty((*attitude.shape[:-1], 3, 3))
+    S[..., 0, 0] = cp * ct
+    S[..., 0, 1] = cp * st * sf - sp * cf
+    S[..., 0, 2] = cp * st * cf + sp * sf
+    S[..., 1, 0] = sp * ct
+    S[..., 1, 1] = sp * st * sf + cp * cf
+    S[..., 1, 2] = sp * st * cf - cp * sf
+    S[..., 2, 0] = -st
+    S[..., 2, 1] = ct * sf
+    S[..., 2, 2] = ct * cf
+    return S
+
+
+def rates_C(attitude: np.ndarray) -> np.ndarray:
+    """Body-rate → Euler-rate matrix C of Eq. 3 for attitude ``[φ, θ, ψ]``.
+
+    Raises:
+        KinematicSingularityError: if any pitch is within ``GIMBAL_LOCK_MARGIN`` of ±90°.
+    """
+    attitude = np.asarray(attitude, dtype=np.float64)
+    sf, cf, st, ct, _, _ = _angles(attitude)
+    if np.any(np.abs(ct) < GIMBAL_LOCK_MARGIN):
+        raise KinematicSingularityError(
+            "pitch θ = ±90° makes C (Eq. 3) singular (1/cos θ); keep |pitch| < 90° "
+            f"(got pitch {np.degrees(attitude[..., 1])} deg)"
+        )
+    tt = st / ct
+    C = np.zeros((*attitude.shape[:-1], 3, 3))
+    C[..., 0, 0] = 1.0
+    C[..., 0, 1] = sf * tt
+    C[..., 0, 2] = cf * tt
+    C[..., 1, 1] = cf
+    C[..., 1, 2] = -sf
+    C[..., 2, 1] = sf / ct
+    C[..., 2, 2] = cf / ct
+    return C
+
+
+def jacobian_J(pose: np.ndarray) -> np.ndarray:
+    """The 6×6 block-diagonal ``J(η) = diag(S, C)`` of Eq. 4 (shape (6, 6) or (N, 6, 6))."""
+    pose = np.asarray(pose, dtype=np.float64)
+    J = np.zeros((*pose.shape[:-1], 6, 6))
+    J[..., :3, :3] = rotation_S(pose[..., 3:])
+    J[..., 3:, 3:] = rates_C(pose[..., 3:])
+    return J
+
+
+def pose_derivative(pose: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """``η̇ = J(η) ν`` (Eq. 4/5) for pose (…, 6) and body velocity (…, 6)."""
+    pose = np.asarray(pose, dtype=np.float64)
+    nu = np.asarray(nu, dtype=np.float64)
+    if pose.shape[-1] != 6 or nu.shape[-1] != 6:
+        raise ValueError(f"pose and nu need a last dimension of 6, got {pose.shape} and {nu.shape}")
+    S = rotation_S(pose[..., 3:])
+    C = rates_C(pose[..., 3:])
+    lin = np.einsum("...ij,...j->...i", S, nu[..., :3])
+    ang = np.einsum("...ij,...j->...i", C, nu[..., 3:])
+    return np.concatenate([lin, ang], axis=-1)
+
+
+def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
+    """Wrap angles to [-π, π)."""
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+
+
+def integrate(pose: np.ndarray, nu: np.ndarray, dt: float, substeps: int = 1) -> np.ndarray:
+    """Integrate Eq. 4 over ``dt`` seconds with body velocity ``nu`` held constant (classic RK4).
+
+    Args:
+        pose: (6,) or (N, 6) pose ``[ξ, η, ζ, φ, θ, ψ]``.
+        nu: (6,) or (N, 6) body velocity ``[u, v, w, p, q, r]``.
+        dt: step length in seconds (> 0).
+        substeps: number of RK4 sub-steps.
+
+    Returns:
+        The new pose, yaw wrapped to [-π, π).
+    """
+    if not dt > 0 or substeps < 1:
+        raise ValueError(f"need dt > 0 and substeps >= 1, got dt={dt}, substeps={substeps}")
+    x = np.array(pose, dtype=np.float64)
+    nu = np.asarray(nu, dtype=np.float64)
+    h = dt / substeps
+    for _ in range(substeps):
+        k1 = pose_derivative(x, nu)
+        k2 = pose_derivative(x + 0.5 * h * k1, nu)
+        k3 = pose_derivative(x + 0.5 * h * k2, nu)
+        k4 = pose_derivative(x + h * k3, nu)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    x[..., 3:] = wrap_angle(x[..., 3:])
+    return x
+
+
+def rotation_to_euler(R: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`rotation_S`: ``[φ, θ, ψ]`` from a rotation matrix (…, 3, 3)."""
+    R = np.asarray(R, dtype=np.float64)
+    phi = np.arctan2(R[..., 2, 1], R[..., 2, 2])
+    theta = -np.arcsin(np.clip(R[..., 2, 0], -1.0, 1.0))
+    psi = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    return np.stack([phi, theta, psi], axis=-1)
+
+
+def euler_to_quat(attitude: np.ndarray) -> np.ndarray:
+    """MuJoCo quaternion ``[w, x, y, z]`` of the ZYX Euler attitude ``[φ, θ, ψ]`` (…, 3) → (…, 4)."""
+    a = np.asarray(attitude, dtype=np.float64) * 0.5
+    cr, sr = np.cos(a[..., 0]), np.sin(a[..., 0])
+    cp, sp = np.cos(a[..., 1]), np.sin(a[..., 1])
+    cy, sy = np.cos(a[..., 2]), np.sin(a[..., 2])
+    return np.stack(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ],
+        axis=-1,
+    )

@@ -1,0 +1,172 @@
+"""Physics accessors over one compiled scene (dm_control's split: named, read-only views here; task
+logic lives in :mod:`fishbot.envs.task`).
+
+``FishPhysics`` owns the ``MjModel``/``MjData`` of a scene with N fish and the gates, and exposes:
+fish poses and body velocities (vectorised over fish), pose writes for the kinematic mode, raw
+actuator writes for the dynamic mode, per-fish contact classification, and cached renderers for the
+FPV and overview cameras. Nothing in here knows about gates being *passed* or rewards.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported; forkserver workers inherit it
+
+import mujoco
+import numpy as np
+
+from fishbot.sim import scene as sc
+from fishbot.sim.kinematics import pose_derivative, rates_C, rotation_S, wrap_angle
+
+OWNER_SEABED = -2
+OWNER_GATE = -1
+
+
+class FishPhysics:
+    """A compiled fish-and-gates scene with vectorised accessors.
+
+    Args:
+        xml: MJCF text from :func:`fishbot.sim.scene.build_mjcf`.
+        n_fish: number of fish in the scene.
+        fpv_size: (height, width) of the FPV renders.
+        overview_size: (height, width) of the overview/chase renders.
+    """
+
+    def __init__(self, xml: str, n_fish: int, fpv_size: tuple[int, int], overview_size: tuple[int, int]):
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        self.n_fish = n_fish
+        m = self.model
+        self.body_ids = np.array([m.body(sc.fish_body(i)).id for i in range(n_fish)])
+        # qpos/qvel indices (N, 6) in the pose order [x, y, z, roll, pitch, yaw].
+        order = ("x", "y", "z", "roll", "pitch", "yaw")
+        self._qpos_idx = np.array([[m.joint(sc.fish_joint(i, a)).qposadr[0] for a in order] for i in range(n_fish)])
+        self._qvel_idx = np.array([[m.joint(sc.fish_joint(i, a)).dofadr[0] for a in order] for i in range(n_fish)])
+        self.actuator_ids = np.array(
+            [[m.actuator(f"{sc.fish_body(i)}_{a}").id for a in sc.ACTUATED_AXES] for i in range(n_fish)]
+        )
+        self.fpv_camera_ids = [m.camera(sc.fish_camera(i)).id for i in range(n_fish)]
+        # Geom owner: fish index (>= 0), a gate (-1) or the seabed (-2).
+        owner = np.full(m.ngeom, OWNER_GATE, dtype=np.int64)
+        geom_body = m.geom_bodyid
+        for i in range(n_fish):
+            owner[geom_body == self.body_ids[i]] = i
+            owner[geom_body == m.body(f"{sc.fish_body(i)}_keel").id] = i
+        owner[m.geom("seabed").id] = OWNER_SEABED
+        self.geom_owner = owner
+        self._fpv_size = fpv_size
+        self._overview_size = overview_size
+        self._fpv_renderer: mujoco.Renderer | None = None
+        self._overview_renderer: mujoco.Renderer | None = None
+
+    # --- state ----------------------------------------------------------------------------------
+    def reset(self, poses: np.ndarray) -> None:
+        """``mj_resetData`` and place the fish at ``poses`` (N, 6), at rest."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.set_poses(poses)
+        mujoco.mj_forward(self.model, self.data)
+
+    def set_poses(self, poses: np.ndarray, body_vel: np.ndarray | None = None) -> None:
+        """Write fish poses (N, 6) into qpos and, for the kinematic mode, their velocities (N, 6)."""
+        self.data.qpos[self._qpos_idx] = poses
+        if body_vel is None:
+            self.data.qvel[self._qvel_idx] = 0.0
+        else:
+            self.data.qvel[self._qvel_idx] = pose_derivative(poses, body_vel)  # Eq. 4
+
+    def positions(self) -> np.ndarray:
+        """Fish body-origin positions (N, 3), world frame."""
+        return self.data.xpos[self.body_ids].copy()
+
+    def rotations(self) -> np.ndarray:
+        """Body→world rotation matrices (N, 3, 3) (the paper's S)."""
+        return self.data.xmat[self.body_ids].reshape(-1, 3, 3)
+
+    def poses(self) -> np.ndarray:
+        """Fish poses (N, 6) ``[x, y, z, roll, pitch, yaw]`` (the paper's η), yaw wrapped."""
+        pose = self.data.qpos[self._qpos_idx]
+        pose[:, 5] = wrap_angle(pose[:, 5])
+        return pose
+
+    def body_velocities(self) -> np.ndarray:
+        """Body-frame velocities (N, 6) ``[u, v, w, p, q, r]`` (the paper's ν): Eq. 4 inverted."""
+        pose = self.data.qpos[self._qpos_idx]
+        rates = self.data.qvel[self._qvel_idx]
+        lin = np.einsum("nji,nj->ni", rotation_S(pose[:, 3:]), rates[:, :3])
+        ang = np.linalg.solve(rates_C(pose[:, 3:]), rates[:, 3:, None])[:, :, 0]
+        return np.concatenate([lin, ang], axis=1)
+
+    def is_finite(self) -> bool:
+        """False once the simulation state holds a NaN or inf (a diverged simulation)."""
+        return bool(np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all())
+
+    # --- actuation ------------------------------------------------------------------------------
+    def set_servo_targets(self, targets: np.ndarray) -> None:
+        """Velocity-servo targets (N, 6) in body frame: surge, sway, heave, roll, pitch, yaw rate."""
+        self.data.ctrl[self.actuator_ids] = targets
+
+    def step(self, substeps: int) -> None:
+        """Advance the dynamics ``substeps`` physics steps (dynamic mode)."""
+        mujoco.mj_step(self.model, self.data, substeps)
+
+    def forward_kinematics(self) -> None:
+        """Positions, cameras and contacts for the current qpos, no dynamics (kinematic mode)."""
+        mujoco.mj_fwdPosition(self.model, self.data)
+
+    # --- contacts -------------------------------------------------------------------------------
+    def contact_flags(self) -> np.ndarray:
+        """Per fish (N, 3) bool: touching a gate frame, another fish, the seabed."""
+        flags = np.zeros((self.n_fish, 3), dtype=bool)
+        ncon = self.data.ncon
+        if ncon == 0:
+            return flags
+        geoms = self.data.contact.geom[:ncon]
+        owners = self.geom_owner[geoms]  # (ncon, 2)
+        for a, b in owners:
+            for me, other in ((a, b), (b, a)):
+                if me >= 0:
+                    if other == OWNER_GATE:
+                        flags[me, 0] = True
+                    elif other >= 0:
+                        flags[me, 1] = True
+                    else:
+                        flags[me, 2] = True
+        return flags
+
+    # --- rendering ------------------------------------------------------------------------------
+    def _renderer(self, overview: bool) -> mujoco.Renderer:
+        if overview:
+            if self._overview_renderer is None:
+                h, w = self._overview_size
+                self._overview_renderer = mujoco.Renderer(self.model, h, w)
+            return self._overview_renderer
+        if self._fpv_renderer is None:
+            h, w = self._fpv_size
+            self._fpv_renderer = mujoco.Renderer(self.model, h, w)
+            # Fog is a renderer flag, not a model option (LEROBOT_NOTES render-cost note).
+            self._fpv_renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = 1
+        return self._fpv_renderer
+
+    def render_fpv(self, i: int) -> np.ndarray:
+        """FPV image of fish ``i``: uint8 (H, W, 3)."""
+        r = self._renderer(False)
+        r.update_scene(self.data, camera=self.fpv_camera_ids[i])
+        return r.render()
+
+    def render_camera(self, camera: str, fog: bool = False) -> np.ndarray:
+        """An overview-size render from any named camera (e.g. ``overview``, ``fish0_chase``)."""
+        r = self._renderer(True)
+        r.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = int(fog)
+        r.update_scene(self.data, camera=camera)
+        return r.render()
+
+    def close(self) -> None:
+        """Free the GL contexts."""
+        for r in (self._fpv_renderer, self._overview_renderer):
+            if r is not None:
+                r.close()
+        self._fpv_renderer = self._overview_renderer = None
+
+    def __getstate__(self) -> dict:
+        raise TypeError("FishPhysics holds GL contexts; pickle the env, which rebuilds its physics")

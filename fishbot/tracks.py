@@ -1,0 +1,305 @@
+"""Gate tracks: the one home for every track spec (paper §3.2) and the seeded random-track generator.
+
+A :class:`TrackSpec` is a frozen description (kind, gate count, length, noise, seed, gate size);
+:func:`build_track` turns it into a :class:`Track` of concrete gate poses, deterministically: the same
+spec (and therefore the same seed) always gives the same gates.
+
+Conventions: x/y horizontal, z up; gates stand at ``DEFAULT_DEPTH_Z`` above the seabed (z = 0) unless
+height noise moves them; a gate's ``yaw`` is the heading of its passage direction (its normal); a fish
+starts ``first_gate_distance`` (3 m, paper §3.1) in front of the first gate, facing it, except on the
+circle, where it starts at the centre (paper §3.2).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+DEFAULT_DEPTH_Z = 3.0
+"""Height of the gate centres above the seabed (m)."""
+
+
+@dataclass(frozen=True)
+class GateSize:
+    """Rectangular gate frame, sizes in metres."""
+
+    width: float = 1.6
+    """Inner opening width (m)."""
+    height: float = 1.2
+    """Inner opening height (m)."""
+    bar: float = 0.1
+    """Thickness of the frame bars (m)."""
+
+    def validate(self) -> None:
+        """Raise ValueError on non-positive sizes."""
+        for name in ("width", "height", "bar"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"gate {name} must be a positive number of metres (> 0), got {value!r}")
+
+
+@dataclass(frozen=True)
+class TrackSpec:
+    """Frozen description of a gate track.
+
+    ``kind`` selects the geometry: ``"straight"``, ``"s_curve"`` (one sine period), ``"circle"`` or
+    ``"random"`` (a seeded random walk of headings).
+    """
+
+    name: str
+    """Registry name (also the LeRobot ``--env.task``)."""
+    kind: str
+    """Geometry family: straight, s_curve, circle or random."""
+    n_gates: int
+    """Number of physical gates."""
+    length: float = 50.0
+    """Path length from the start to the last gate (m); for the circle, its circumference."""
+    laps: int = 1
+    """How many times the gate sequence is traversed (circle: 3)."""
+    amplitude: float = 8.0
+    """Lateral amplitude of the S-curve (m)."""
+    radius: float = 16.0
+    """Circle radius (m)."""
+    curvature: float = 0.06
+    """Random tracks: std of the heading change per metre (rad/m)."""
+    height_noise: float = 0.0
+    """Half-range of the uniform z noise added to each gate (m)."""
+    yaw_noise: float = 0.0
+    """Half-range of the uniform yaw noise of each gate about its path tangent (rad)."""
+    gate: GateSize = field(default_factory=GateSize)
+    """Gate frame size."""
+    first_gate_distance: float = 3.0
+    """Distance from the start to the first gate (m, paper §3.1)."""
+    seed: int = 0
+    """Seed of the track's own noise (heights, yaws, random headings)."""
+    tags: tuple[str, ...] = ()
+    """Free labels, e.g. ``("paper",)`` or ``("held_out",)``."""
+
+    def validate(self) -> None:
+        """Raise ValueError naming the parameter and its allowed range."""
+        if self.kind not in TRACK_KINDS:
+            raise ValueError(f"track kind must be one of {TRACK_KINDS}, got {self.kind!r}")
+        if not isinstance(self.n_gates, int | np.integer) or self.n_gates < 1:
+            raise ValueError(f"n_gates must be an integer >= 1, got {self.n_gates!r}")
+        if self.laps < 1:
+            raise ValueError(f"laps must be >= 1, got {self.laps!r}")
+        for name in ("length", "radius", "first_gate_distance"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number of metres (> 0), got {value!r}")
+        for name in ("amplitude", "curvature", "height_noise", "yaw_noise"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be >= 0, got {value!r}")
+        if self.yaw_noise > math.radians(60):
+            raise ValueError(f"yaw_noise must be in [0, {math.radians(60):.3f}] rad, got {self.yaw_noise!r}")
+        if self.height_noise > DEFAULT_DEPTH_Z - 1.0:
+            raise ValueError(
+                f"height_noise must be in [0, {DEFAULT_DEPTH_Z - 1.0}] m (gates stay above the seabed), "
+                f"got {self.height_noise!r}"
+            )
+        self.gate.validate()
+        if self.kind != "circle" and self.length <= self.first_gate_distance:
+            raise ValueError(
+                f"length ({self.length} m) must exceed first_gate_distance ({self.first_gate_distance} m)"
+            )
+        if self.kind != "circle" and self.n_gates > 1:
+            spacing = (self.length - self.first_gate_distance) / (self.n_gates - 1)
+            if spacing < 2 * self.gate.width:
+                raise ValueError(
+                    f"gates would be {spacing:.2f} m apart; need n_gates <= "
+                    f"{int((self.length - self.first_gate_distance) / (2 * self.gate.width)) + 1} for length "
+                    f"{self.length} m and gate width {self.gate.width} m"
+                )
+
+
+TRACK_KINDS = ("straight", "s_curve", "circle", "random")
+
+
+@dataclass(frozen=True)
+class Track:
+    """Concrete gate poses of a track.
+
+    Attributes:
+        spec: the spec it was built from.
+        gate_pos: (n_gates, 3) gate-centre positions.
+        gate_yaw: (n_gates,) heading of each gate's passage direction (rad).
+        sequence: indices of the gates in the order they must be passed (laps × n_gates).
+        start_pos: (3,) start position of the (first) fish.
+        start_yaw: start heading (rad).
+    """
+
+    spec: TrackSpec
+    gate_pos: np.ndarray
+    gate_yaw: np.ndarray
+    sequence: np.ndarray
+    start_pos: np.ndarray
+    start_yaw: float
+
+    @property
+    def n_targets(self) -> int:
+        """Number of gate passages that make a complete run (laps × gates)."""
+        return len(self.sequence)
+
+    def bounds(self, margin: float = 15.0) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned arena box (lo, hi) around the gates and start, with ``margin`` metres."""
+        pts = np.vstack([self.gate_pos, self.start_pos[None]])
+        lo = pts.min(axis=0) - margin
+        hi = pts.max(axis=0) + margin
+        lo[2] = 0.0  # the seabed
+        hi[2] = max(hi[2], DEFAULT_DEPTH_Z + margin / 2)
+        return lo, hi
+
+
+def _polyline_gates(points: np.ndarray, n_gates: int) -> tuple[np.ndarray, np.ndarray]:
+    """Place ``n_gates`` at equal arc length along ``points`` (dense polyline starting at the first gate)."""
+    seg = np.diff(points, axis=0)
+    seglen = np.linalg.norm(seg, axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seglen)])
+    targets = np.linspace(0.0, s[-1], n_gates) if n_gates > 1 else np.array([0.0])
+    idx = np.clip(np.searchsorted(s, targets, side="right") - 1, 0, len(seg) - 1)
+    frac = (targets - s[idx]) / np.maximum(seglen[idx], 1e-12)
+    pos = points[idx] + frac[:, None] * seg[idx]
+    yaw = np.arctan2(seg[idx, 1], seg[idx, 0])
+    return pos, yaw
+
+
+def build_track(spec: TrackSpec) -> Track:
+    """Build the gate poses of ``spec`` (deterministic in ``spec.seed``)."""
+    spec.validate()
+    rng = np.random.default_rng(spec.seed)
+    n = int(spec.n_gates)
+    d0 = spec.first_gate_distance
+    if spec.kind == "circle":
+        # Centre at the origin, gates evenly spaced counter-clockwise; the fish starts at the centre
+        # facing the first gate's position (it must swing onto the circle, as in the paper's Fig. 8).
+        ang = np.arange(n) * 2 * np.pi / n
+        pos = np.stack([spec.radius * np.cos(ang), spec.radius * np.sin(ang), np.zeros(n)], axis=1)
+        yaw = ang + np.pi / 2
+        start = np.zeros(3)
+        start_yaw = 0.0
+    else:
+        ds = 0.05
+        path_len = spec.length - d0  # first gate → last gate
+        s = np.arange(0.0, path_len + ds, ds)
+        if spec.kind == "straight":
+            heading = np.zeros_like(s)
+        elif spec.kind == "s_curve":
+            # y = A sin(2π x / X): an S of one period; heading from its derivative, integrated
+            # in arc length so the polyline has exactly the requested length.
+            X = path_len  # approx; the S keeps its shape for any length
+            x_approx = np.linspace(0, X, len(s))
+            heading = np.arctan(spec.amplitude * 2 * np.pi / X * np.cos(2 * np.pi * x_approx / X))
+        else:  # random
+            # Heading random walk: smooth curvature noise, low-pass filtered over ~5 m.
+            k = rng.normal(0.0, spec.curvature, size=len(s))
+            win = max(1, int(5.0 / ds))
+            k = np.convolve(k, np.ones(win) / win, mode="same") * math.sqrt(win)
+            heading = np.cumsum(k) * ds
+            heading -= heading[0]
+        pts = np.zeros((len(s), 3))
+        pts[1:, 0] = np.cumsum(np.cos(heading[:-1]) * ds)
+        pts[1:, 1] = np.cumsum(np.sin(heading[:-1]) * ds)
+        pos, yaw = _polyline_gates(pts, n)
+        # The fish starts d0 metres before the first gate along its passage direction.
+        start = pos[0] - d0 * np.array([math.cos(yaw[0]), math.sin(yaw[0]), 0.0])
+        start_yaw = float(yaw[0])
+        pos = pos - start  # the start is the origin
+        start = np.zeros(3)
+    pos = pos.copy()
+    pos[:, 2] = DEFAULT_DEPTH_Z
+    if spec.height_noise > 0:
+        pos[:, 2] += rng.uniform(-spec.height_noise, spec.height_noise, size=n)
+    if spec.yaw_noise > 0:
+        yaw = yaw + rng.uniform(-spec.yaw_noise, spec.yaw_noise, size=n)
+    start = np.array(start, dtype=np.float64)
+    start[2] = DEFAULT_DEPTH_Z
+    yaw = (yaw + np.pi) % (2 * np.pi) - np.pi
+    sequence = np.tile(np.arange(n), spec.laps)
+    return Track(spec, pos, yaw, sequence, start, start_yaw)
+
+
+# --- the registry: the paper's tracks (§3.2) -------------------------------------------------------
+TRACKS: dict[str, TrackSpec] = {
+    s.name: s
+    for s in (
+        TrackSpec("straight", "straight", n_gates=8, length=50.0, tags=("paper",)),
+        TrackSpec("s_curve", "s_curve", n_gates=10, length=90.0, amplitude=8.0, tags=("paper",)),
+        TrackSpec(
+            "circle", "circle", n_gates=14, length=2 * math.pi * 16.0, radius=16.0, laps=3, tags=("paper",)
+        ),
+        TrackSpec(
+            "noisy_s_curve",
+            "s_curve",
+            n_gates=15,
+            length=140.0,
+            amplitude=10.0,
+            height_noise=1.0,
+            seed=7,
+            tags=("paper", "benchmark"),
+        ),
+        # A short track for quick tests and CI evals.
+        TrackSpec("short", "straight", n_gates=3, length=15.0, tags=("smoke",)),
+    )
+}
+"""Every named track. The paper's four carry the tag ``"paper"``."""
+
+PAPER_TRACKS = tuple(name for name, s in TRACKS.items() if "paper" in s.tags)
+
+
+def get_track_spec(name: str) -> TrackSpec:
+    """Look a track up by name, with a clear error listing the valid names."""
+    try:
+        return TRACKS[name]
+    except KeyError:
+        raise ValueError(f"unknown track {name!r}; choose one of {sorted(TRACKS)}") from None
+
+
+def random_track_spec(
+    seed: int,
+    n_gates: int = 10,
+    spacing: float = 8.0,
+    curvature: float = 0.06,
+    height_noise: float = 0.5,
+    yaw_noise: float = 0.2,
+    gate: GateSize | None = None,
+    name: str | None = None,
+) -> TrackSpec:
+    """A seeded random track: ``n_gates`` about ``spacing`` metres apart along a random-curvature path.
+
+    Args:
+        seed: the track's seed; the same seed always gives the same track.
+        n_gates: number of gates (>= 1).
+        spacing: gate spacing along the path (m, > 0).
+        curvature: std of the heading change per metre (rad/m).
+        height_noise: half-range of the gates' z noise (m).
+        yaw_noise: half-range of the gates' yaw noise (rad).
+        gate: gate frame size.
+        name: registry-style name; defaults to ``random_<seed>``.
+    """
+    if not (math.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"spacing must be a positive number of metres (> 0), got {spacing!r}")
+    if not isinstance(n_gates, int | np.integer) or n_gates < 1:
+        raise ValueError(f"n_gates must be an integer >= 1, got {n_gates!r}")
+    spec = TrackSpec(
+        name=name or f"random_{seed}",
+        kind="random",
+        n_gates=int(n_gates),
+        length=3.0 + spacing * max(n_gates - 1, 1),
+        curvature=curvature,
+        height_noise=height_noise,
+        yaw_noise=yaw_noise,
+        gate=gate or GateSize(),
+        seed=int(seed),
+        tags=("random",),
+    )
+    spec.validate()
+    return spec
+
+
+def with_gate_size(spec: TrackSpec, gate: GateSize) -> TrackSpec:
+    """A copy of ``spec`` with another gate size."""
+    return dataclasses.replace(spec, gate=gate)
