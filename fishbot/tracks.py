@@ -20,6 +20,8 @@ import numpy as np
 
 DEFAULT_DEPTH_Z = 3.0
 """Height of the gate centres above the seabed (m)."""
+CIRCLE_APPROACH = 5.0
+"""On the circle, the start heading points this far before the first gate along its axis (m)."""
 
 
 @dataclass(frozen=True)
@@ -175,12 +177,13 @@ def build_track(spec: TrackSpec) -> Track:
     d0 = spec.first_gate_distance
     if spec.kind == "circle":
         # Centre at the origin, gates evenly spaced counter-clockwise; the fish starts at the centre
-        # facing the first gate's position (it must swing onto the circle, as in the paper's Fig. 8).
+        # (paper §3.2) facing a point 5 m before the first gate on its axis, so it swings onto the
+        # circle with one left turn (several fish keep their side-by-side order into the lanes).
         ang = np.arange(n) * 2 * np.pi / n
         pos = np.stack([spec.radius * np.cos(ang), spec.radius * np.sin(ang), np.zeros(n)], axis=1)
         yaw = ang + np.pi / 2
         start = np.zeros(3)
-        start_yaw = 0.0
+        start_yaw = math.atan2(-CIRCLE_APPROACH, spec.radius)
     else:
         ds = 0.05
         path_len = spec.length - d0  # first gate → last gate

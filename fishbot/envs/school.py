@@ -43,8 +43,8 @@ class Randomization:
     """Range of the sun's diffuse intensity."""
     gate_rgb_jitter: float = 0.12
     """Max per-channel jitter of the gate colour."""
-    start_xy: float = 0.3
-    """Half-range of the start-position jitter across and along the track (m)."""
+    start_xy: float = 0.12
+    """Half-range of the start-position jitter (m); below half the lane gap, so fish never overlap."""
     start_yaw: float = 0.15
     """Half-range of the start-heading jitter (rad)."""
 

@@ -111,7 +111,7 @@ class GateExpert:
         w_cmd = p.heave_gain * (aim[:, 2] - poses[:, 2])
         # Sway removes the last lateral error in the body frame just before the gate.
         lat_body = -np.sin(yaw) * (-rel[:, 0]) + np.cos(yaw) * (-rel[:, 1])
-        near = (s > -p.sway_range) & (s < 0.5) & (np.abs(heading_err) < 0.6)
+        near = (s > -p.sway_range) & (s < 0.5) & (np.abs(lat) < 1.5) & (np.abs(heading_err) < 0.6)
         v_cmd = np.where(near, p.sway_gain * lat_body, 0.0)
         cmd = np.stack([u_cmd, v_cmd, w_cmd, r_cmd], axis=1)
         cmd[finished] = [p.cruise_speed * 0.5, 0.0, 0.0, 0.0]
