@@ -1,1 +1,8 @@
-import fishbot.envs  # noqa: F401
+"""What LeRobot's plugin discovery imports (through the ``lerobot_policy_fishbot`` shim).
+
+Importing registers the gymnasium env ids, ``--env.type=fishbot`` and fishbot's policy types.
+"""
+
+import fishbot.envs  # noqa: F401  (gym ids)
+import fishbot.envs.configs  # noqa: F401  (--env.type=fishbot)
+import fishbot.policies  # noqa: F401  (policy configs)

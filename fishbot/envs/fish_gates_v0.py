@@ -140,7 +140,8 @@ class FishGatesEnv(gym.Env):
         return s.observation(0), float(out["reward"][0]), bool(out["terminated"][0]), bool(out["truncated"][0]), info
 
     def _info(self) -> dict:
-        return {k: (v[0].item() if v[0].ndim == 0 and hasattr(v[0], "item") else v[0]) for k, v in self.school.info().items()}
+        # Fish 0's entries, numpy scalars as Python scalars.
+        return {k: v[0].item() if isinstance(v[0], np.generic) else v[0] for k, v in self.school.info().items()}
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

@@ -49,6 +49,29 @@ class ExpertParams:
     """Largest change of [u, v, w, r] per control step (smoothness)."""
 
 
+def steering_law(d: np.ndarray, beta: np.ndarray, p: ExpertParams) -> np.ndarray:
+    """Raw commands (N, 4) from the aim point ``d`` (N, 3) in the fish's heading frame and the gate's
+    passage heading ``beta`` (N,) relative to the fish's heading.
+
+    Shared by the world-frame expert and the label-driven LeRobot policy (``gate_expert``).
+    """
+    normal = np.stack([np.cos(beta), np.sin(beta)], axis=1)
+    left = np.stack([-np.sin(beta), np.cos(beta)], axis=1)
+    rel = -d[:, :2]  # the fish relative to the aim point
+    s = np.einsum("ij,ij->i", rel, normal)  # < 0 before the gate
+    lat = np.einsum("ij,ij->i", rel, left)
+    s_carrot = np.minimum(s + p.lookahead, -p.kappa * np.abs(lat))
+    s_carrot = np.where(np.abs(lat) < 0.3, s + p.lookahead, s_carrot)  # on the axis: go through
+    carrot = d[:, :2] + s_carrot[:, None] * normal
+    heading_err = np.arctan2(carrot[:, 1], carrot[:, 0])
+    turn = np.clip(np.abs(heading_err) / (np.pi / 2), 0.0, 1.0)
+    u_cmd = p.cruise_speed - (p.cruise_speed - p.min_speed) * turn
+    # Sway removes the last lateral error just before the gate.
+    near = (s > -p.sway_range) & (s < 0.5) & (np.abs(lat) < 1.5) & (np.abs(heading_err) < 0.6)
+    v_cmd = np.where(near, p.sway_gain * d[:, 1], 0.0)
+    return np.stack([u_cmd, v_cmd, p.heave_gain * d[:, 2], p.yaw_gain * heading_err], axis=1)
+
+
 class GateExpert:
     """Vectorised privileged expert for ``n_fish`` fish on ``track``.
 
@@ -90,33 +113,23 @@ class GateExpert:
 
     def act(self, poses: np.ndarray, target: np.ndarray) -> np.ndarray:
         """Clean commands (N, 4) float32 for true poses (N, 6) and target indices into the sequence (N,)."""
-        p = self.params
         n_targets = len(self.track.sequence)
         finished = target >= n_targets
         g = self.track.sequence[np.minimum(target, n_targets - 1)]
-        normal, left = self.normals[g], self.lefts[g]
-        aim = self.track.gate_pos[g] + self.lanes[:, None] * left
-        rel = poses[:, :3] - aim
-        s = np.einsum("ij,ij->i", rel, normal)  # < 0 before the gate
-        lat = np.einsum("ij,ij->i", rel, left)
-        s_carrot = np.minimum(s + p.lookahead, -p.kappa * np.abs(lat))
-        s_carrot = np.where(np.abs(lat) < 0.3, s + p.lookahead, s_carrot)  # on the axis: go through
-        carrot = aim + s_carrot[:, None] * normal
-        d = carrot - poses[:, :3]
+        aim = self.track.gate_pos[g] + self.lanes[:, None] * self.lefts[g]
         yaw = poses[:, 5]
-        heading_err = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - yaw)
-        r_cmd = p.yaw_gain * heading_err
-        turn = np.clip(np.abs(heading_err) / (np.pi / 2), 0.0, 1.0)
-        u_cmd = p.cruise_speed - (p.cruise_speed - p.min_speed) * turn
-        w_cmd = p.heave_gain * (aim[:, 2] - poses[:, 2])
-        # Sway removes the last lateral error in the body frame just before the gate.
-        lat_body = -np.sin(yaw) * (-rel[:, 0]) + np.cos(yaw) * (-rel[:, 1])
-        near = (s > -p.sway_range) & (s < 0.5) & (np.abs(lat) < 1.5) & (np.abs(heading_err) < 0.6)
-        v_cmd = np.where(near, p.sway_gain * lat_body, 0.0)
-        cmd = np.stack([u_cmd, v_cmd, w_cmd, r_cmd], axis=1)
-        cmd[finished] = [p.cruise_speed * 0.5, 0.0, 0.0, 0.0]
-        delta = np.clip(cmd - self.previous, -np.asarray(p.max_delta), np.asarray(p.max_delta))
-        cmd = np.clip(self.previous + delta, schema.ACTION_LOW, schema.ACTION_HIGH)
+        c, s = np.cos(yaw), np.sin(yaw)
+        dw = aim - poses[:, :3]
+        # The aim point in the fish's heading frame (x forward, y left, z up).
+        d = np.stack([c * dw[:, 0] + s * dw[:, 1], -s * dw[:, 0] + c * dw[:, 1], dw[:, 2]], axis=1)
+        cmd = steering_law(d, wrap_angle(self.track.gate_yaw[g] - yaw), self.params)
+        cmd[finished] = [self.params.cruise_speed * 0.5, 0.0, 0.0, 0.0]
+        return self.smooth(cmd)
+
+    def smooth(self, cmd: np.ndarray) -> np.ndarray:
+        """Rate-limit ``cmd`` against the previous command and clip it to the action bounds."""
+        step = np.asarray(self.params.max_delta)
+        cmd = np.clip(self.previous + np.clip(cmd - self.previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH)
         self.previous = cmd
         return cmd.astype(np.float32)
 

@@ -1,0 +1,58 @@
+"""``GateExpertPolicy``: the expert's steering law on the gate-pose label, batched over fish."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+import torch
+from lerobot.policies.pretrained import PreTrainedPolicy
+
+from fishbot import schema
+from fishbot.expert.gate_expert import ExpertParams, GateExpert, steering_law
+from fishbot.policies.gate_expert.configuration_gate_expert import GateExpertConfig
+
+
+class GateExpertPolicy(PreTrainedPolicy):
+    """Scripted policy: [r, θ, ψ, φ_rel] → body-frame velocity command [u, v, w, r]."""
+
+    config_class = GateExpertConfig
+    name = "gate_expert"
+
+    def __init__(self, config: GateExpertConfig, **kwargs: Any):
+        super().__init__(config)
+        config.validate_features()
+        self.config = config
+        self.params = dataclasses.replace(ExpertParams(), cruise_speed=config.cruise_speed)
+        # A parameter-free module still needs one buffer so .to(device) and save/load work.
+        self.register_buffer("anchor", torch.zeros(1))
+        self._previous: np.ndarray | None = None
+
+    def get_optim_params(self) -> list:
+        return []
+
+    def reset(self) -> None:
+        self._previous = None
+
+    @torch.no_grad()
+    def select_action(self, batch: dict[str, torch.Tensor], **kwargs: Any) -> torch.Tensor:
+        label = batch[schema.KEY_GATE_POSE].detach().cpu().double().numpy()
+        r, theta, psi, phi_rel = label.T
+        d = np.stack([r * np.sin(psi) * np.cos(theta), r * np.sin(psi) * np.sin(theta), r * np.cos(psi)], axis=1)
+        cmd = steering_law(d, phi_rel + np.pi / 2, self.params)
+        if self._previous is None or self._previous.shape != cmd.shape:
+            self._previous = np.zeros_like(cmd)
+        step = np.asarray(self.params.max_delta)
+        cmd = np.clip(self._previous + np.clip(cmd - self._previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH)
+        self._previous = cmd
+        return torch.as_tensor(cmd, dtype=torch.float32, device=batch[schema.KEY_GATE_POSE].device)
+
+    def predict_action_chunk(self, batch: dict[str, torch.Tensor], **kwargs: Any) -> torch.Tensor:
+        return self.select_action(batch)[:, None]
+
+    def forward(self, batch: dict[str, torch.Tensor], **kwargs: Any) -> tuple[torch.Tensor, dict]:
+        raise NotImplementedError("gate_expert is scripted; it has nothing to train")
+
+
+__all__ = ["GateExpert", "GateExpertPolicy"]
