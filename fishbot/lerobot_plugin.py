@@ -3,6 +3,6 @@
 Importing registers the gymnasium env ids, ``--env.type=fishbot`` and fishbot's policy types.
 """
 
-import fishbot.envs  # noqa: F401  (gym ids)
-import fishbot.envs.configs  # noqa: F401  (--env.type=fishbot)
+import fishbot.envs
+import fishbot.envs.configs
 import fishbot.policies  # noqa: F401  (policy configs)

@@ -104,7 +104,9 @@ class FishbotEnv(EnvConfig):
     def gym_kwargs(self) -> dict:
         return self.env_kwargs
 
-    def create_envs(self, n_envs: int, use_async_envs: bool = False) -> dict[str, dict[int, gym.vector.VectorEnv]]:
+    def create_envs(
+        self, n_envs: int, use_async_envs: bool = False
+    ) -> dict[str, dict[int, gym.vector.VectorEnv]]:
         if self.n_fish > 1:
             return {self.type: {0: FishSchoolVectorEnv(n_fish=self.n_fish, **self.env_kwargs)}}
         return super().create_envs(n_envs, use_async_envs)

@@ -10,7 +10,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.vector import VectorEnv
+from gymnasium.vector import AutoresetMode, VectorEnv
 
 from fishbot import schema
 from fishbot.envs.school import FishSchool
@@ -103,13 +103,15 @@ class FishGatesEnv(gym.Env):
         if render_camera not in RENDER_CAMERAS:
             raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
         if kwargs.get("n_fish", 1) != 1:
-            raise ValueError("FishGatesEnv is single-fish; use FishSchoolVectorEnv (gym.make_vec) for n_fish > 1")
+            raise ValueError(
+                "FishGatesEnv is single-fish; use FishSchoolVectorEnv (gym.make_vec) for n_fish > 1"
+            )
         kwargs.pop("n_fish", None)
         self._init_kwargs = {"render_mode": render_mode, "render_camera": render_camera, **kwargs}
         self.school = FishSchool(n_fish=1, **kwargs)
         self.render_mode = render_mode
         self.render_camera = render_camera
-        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.school.control_dt))}
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.school.control_dt)}
         self.observation_space, self.action_space = _single_spaces(self.school)
         self._max_episode_steps = self.school.max_episode_steps
         self.task = self.school.track.spec.name
@@ -137,11 +139,19 @@ class FishGatesEnv(gym.Env):
         info = self._info()
         info["reward_gate"] = float(out["reward_gate"][0])
         info["reward_collision"] = float(out["reward_collision"][0])
-        return s.observation(0), float(out["reward"][0]), bool(out["terminated"][0]), bool(out["truncated"][0]), info
+        return (
+            s.observation(0),
+            float(out["reward"][0]),
+            bool(out["terminated"][0]),
+            bool(out["truncated"][0]),
+            info,
+        )
 
     def _info(self) -> dict:
         # Fish 0's entries, numpy scalars as Python scalars.
-        return {k: v[0].item() if isinstance(v[0], np.generic) else v[0] for k, v in self.school.info().items()}
+        return {
+            k: v[0].item() if isinstance(v[0], np.generic) else v[0] for k, v in self.school.info().items()
+        }
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -173,7 +183,7 @@ class FishSchoolVectorEnv(VectorEnv):
     Arguments: ``n_fish`` (default 3) plus those of :class:`FishGatesEnv`.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": None}  # noqa: RUF012
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.DISABLED}  # noqa: RUF012
 
     def __init__(
         self, n_fish: int = 3, render_mode: str | None = None, render_camera: str = "chase", **kwargs: Any
@@ -183,12 +193,17 @@ class FishSchoolVectorEnv(VectorEnv):
         if render_camera not in RENDER_CAMERAS:
             raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
         kwargs.pop("num_envs", None)
-        self._init_kwargs = {"n_fish": n_fish, "render_mode": render_mode, "render_camera": render_camera, **kwargs}
+        self._init_kwargs = {
+            "n_fish": n_fish,
+            "render_mode": render_mode,
+            "render_camera": render_camera,
+            **kwargs,
+        }
         self.school = FishSchool(n_fish=n_fish, **kwargs)
         self.num_envs = self.school.n_fish
         self.render_mode = render_mode
         self.render_camera = render_camera
-        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.school.control_dt))}
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.school.control_dt)}
         self.single_observation_space, self.single_action_space = _single_spaces(self.school)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)

@@ -26,7 +26,11 @@ ATTITUDE_GAIN_KINEMATIC = 2.0
 """Kinematic mode's roll/pitch self-stabilisation: p = -k φ, q = -k θ (1/s)."""
 MIN_MEAN_SPEED = 0.4
 """Time limit: the path length at this speed (m/s), plus 20 s."""
-_DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)
+_DIVERGENCE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+)
 
 
 @dataclass(frozen=True)
@@ -119,7 +123,12 @@ class FishSchool:
         self.params = task_params or TaskParams()
         base_scene = scene or sc.SceneConfig()
         self.scene_config = sc.SceneConfig(
-            **{**asdict(base_scene), "fpv_width": fpv_width, "fpv_height": fpv_height, "timestep": control_dt / substeps}
+            **{
+                **asdict(base_scene),
+                "fpv_width": fpv_width,
+                "fpv_height": fpv_height,
+                "timestep": control_dt / substeps,
+            }
         )
         self.lanes = lane_offsets(self.n_fish, spec.gate)
         self.default_start = self._start_poses()
@@ -136,8 +145,8 @@ class FishSchool:
         self._gate_geoms = np.array([j for j in range(m.ngeom) if m.geom(j).name.startswith("gate")])
         self._base_gate_rgba = m.geom_rgba[self._gate_geoms].copy()
         self._sun = m.light("sun").id
-        self.max_episode_steps = max_episode_steps or int(
-            math.ceil((path_length(self.track) / MIN_MEAN_SPEED + 20.0) / control_dt)
+        self.max_episode_steps = max_episode_steps or math.ceil(
+            (path_length(self.track) / MIN_MEAN_SPEED + 20.0) / control_dt
         )
         self.controller = MotionController(self.n_fish, control_dt)
         self.rng = np.random.default_rng()
@@ -226,8 +235,8 @@ class FishSchool:
         if not np.isfinite(a).all():
             bad = sorted({int(i) for i in np.argwhere(~np.isfinite(a))[:, 0]})
             raise ValueError(
-                f"action for fish {bad} contains NaN or inf: {a[bad].tolist()}; every component must be a finite "
-                f"number (bounds low={schema.ACTION_LOW.tolist()}, high={schema.ACTION_HIGH.tolist()})"
+                f"action for fish {bad} contains NaN or inf: {a[bad].tolist()}; every component must be a "
+                f"finite number (bounds low={schema.ACTION_LOW.tolist()}, high={schema.ACTION_HIGH.tolist()})"
             )
         return np.clip(a, schema.ACTION_LOW, schema.ACTION_HIGH)
 
@@ -323,7 +332,9 @@ class FishSchool:
         ph = self.physics
         pose = self.poses()
         g = self.tracker.target_gates()
-        return gate_pose_label(pose[:, :3], ph.rotations(), pose[:, 5], self.track.gate_pos[g], self.track.gate_yaw[g])
+        return gate_pose_label(
+            pose[:, :3], ph.rotations(), pose[:, 5], self.track.gate_pos[g], self.track.gate_yaw[g]
+        )
 
     def fpv(self, i: int) -> np.ndarray:
         """FPV frame of fish ``i``; a finished fish keeps its last frame (nothing to see, no cost)."""

@@ -58,7 +58,11 @@ def plane_crossing(
 
 
 def gate_pose_label(
-    fish_pos: np.ndarray, fish_rot: np.ndarray, fish_yaw: np.ndarray, gate_pos: np.ndarray, gate_yaw: np.ndarray
+    fish_pos: np.ndarray,
+    fish_rot: np.ndarray,
+    fish_yaw: np.ndarray,
+    gate_pos: np.ndarray,
+    gate_yaw: np.ndarray,
 ) -> np.ndarray:
     """Gate-pose label [r, θ, ψ, φ_rel] (N, 4) of each fish's next gate, in its body frame.
 

@@ -129,7 +129,9 @@ class GateExpert:
     def smooth(self, cmd: np.ndarray) -> np.ndarray:
         """Rate-limit ``cmd`` against the previous command and clip it to the action bounds."""
         step = np.asarray(self.params.max_delta)
-        cmd = np.clip(self.previous + np.clip(cmd - self.previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH)
+        cmd = np.clip(
+            self.previous + np.clip(cmd - self.previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH
+        )
         self.previous = cmd
         return cmd.astype(np.float32)
 

@@ -41,8 +41,12 @@ class FishPhysics:
         self.body_ids = np.array([m.body(sc.fish_body(i)).id for i in range(n_fish)])
         # qpos/qvel indices (N, 6) in the pose order [x, y, z, roll, pitch, yaw].
         order = ("x", "y", "z", "roll", "pitch", "yaw")
-        self._qpos_idx = np.array([[m.joint(sc.fish_joint(i, a)).qposadr[0] for a in order] for i in range(n_fish)])
-        self._qvel_idx = np.array([[m.joint(sc.fish_joint(i, a)).dofadr[0] for a in order] for i in range(n_fish)])
+        self._qpos_idx = np.array(
+            [[m.joint(sc.fish_joint(i, a)).qposadr[0] for a in order] for i in range(n_fish)]
+        )
+        self._qvel_idx = np.array(
+            [[m.joint(sc.fish_joint(i, a)).dofadr[0] for a in order] for i in range(n_fish)]
+        )
         self.actuator_ids = np.array(
             [[m.actuator(f"{sc.fish_body(i)}_{a}").id for a in sc.ACTUATED_AXES] for i in range(n_fish)]
         )

@@ -201,14 +201,25 @@ def build_mjcf(track: Track, n_fish: int, config: SceneConfig, start_poses: np.n
     centre = (lo + hi) / 2
     half = (hi - lo) / 2
     span = float(max(half[0], half[1]))
-    fish = "".join(_fish_xml(i, start_poses[i]) for i in range(n_fish)).replace("FOVY", f"{config.fpv_fovy:g}")
-    gates = "\n".join(_gate_xml(k, track.gate_pos[k], track.gate_yaw[k], track) for k in range(len(track.gate_pos)))
+    fish = "".join(_fish_xml(i, start_poses[i]) for i in range(n_fish)).replace(
+        "FOVY", f"{config.fpv_fovy:g}"
+    )
+    gates = "\n".join(
+        _gate_xml(k, track.gate_pos[k], track.gate_yaw[k], track) for k in range(len(track.gate_pos))
+    )
     acts = []
     for i in range(n_fish):
         n = fish_body(i)
         # Velocity servos on a site transmission: actuator velocity is the body-frame velocity along
         # (or about) the gear axis, so MuJoCo runs the inner loop at every substep (implicitly, stable).
-        gains = {"surge": (60, 40), "sway": (60, 25), "heave": (60, 25), "roll": (0.3, 2), "pitch": (0.3, 2), "yaw": (3, 3)}
+        gains = {
+            "surge": (60, 40),
+            "sway": (60, 25),
+            "heave": (60, 25),
+            "roll": (0.3, 2),
+            "pitch": (0.3, 2),
+            "yaw": (3, 3),
+        }
         for a, axis in enumerate(ACTUATED_AXES):
             gear = [0] * 6
             gear[a] = 1

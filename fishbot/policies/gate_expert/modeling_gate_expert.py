@@ -39,12 +39,16 @@ class GateExpertPolicy(PreTrainedPolicy):
     def select_action(self, batch: dict[str, torch.Tensor], **kwargs: Any) -> torch.Tensor:
         label = batch[schema.KEY_GATE_POSE].detach().cpu().double().numpy()
         r, theta, psi, phi_rel = label.T
-        d = np.stack([r * np.sin(psi) * np.cos(theta), r * np.sin(psi) * np.sin(theta), r * np.cos(psi)], axis=1)
+        d = np.stack(
+            [r * np.sin(psi) * np.cos(theta), r * np.sin(psi) * np.sin(theta), r * np.cos(psi)], axis=1
+        )
         cmd = steering_law(d, phi_rel + np.pi / 2, self.params)
         if self._previous is None or self._previous.shape != cmd.shape:
             self._previous = np.zeros_like(cmd)
         step = np.asarray(self.params.max_delta)
-        cmd = np.clip(self._previous + np.clip(cmd - self._previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH)
+        cmd = np.clip(
+            self._previous + np.clip(cmd - self._previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH
+        )
         self._previous = cmd
         return torch.as_tensor(cmd, dtype=torch.float32, device=batch[schema.KEY_GATE_POSE].device)
 

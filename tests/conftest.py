@@ -1,0 +1,6 @@
+"""Test-wide settings: headless EGL rendering and an offline Hugging Face Hub."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
