@@ -32,8 +32,9 @@ class GateSize:
     """Inner opening width (m)."""
     height: float = 1.2
     """Inner opening height (m)."""
-    bar: float = 0.1
-    """Thickness of the frame bars (m)."""
+    bar: float = 0.15
+    """Thickness of the frame bars (m); at 64×64 and 80° FOV a pixel spans 0.11 m at 5 m, so thinner
+    bars of distant gates alias away."""
 
     def validate(self) -> None:
         """Raise ValueError on non-positive sizes."""

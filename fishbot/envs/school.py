@@ -111,6 +111,9 @@ class FishSchool:
             raise ValueError(f"control_dt must be in (0, 1] s, got {control_dt!r}")
         if not isinstance(substeps, int) or substeps < 1:
             raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+        limit = max_episode_steps
+        if limit is not None and not (isinstance(limit, int) and limit >= 1):
+            raise ValueError(f"max_episode_steps must be an integer >= 1 or None, got {max_episode_steps!r}")
         self.track = build_track(spec)  # validates the spec
         self.n_fish = int(n_fish)
         self.motion_mode = motion_mode

@@ -239,15 +239,16 @@ def build_mjcf(track: Track, n_fish: int, config: SceneConfig, start_poses: np.n
     <quality shadowsize="0" offsamples="0"/>
     <global offwidth="{max(config.overview_width, config.fpv_width)}"
             offheight="{max(config.overview_height, config.fpv_height)}" fovy="60"/>
-    <map znear="0.02" zfar="120" fogstart="{config.fog_start}" fogend="{config.fog_end}" haze="0.4"/>
+    <map znear="0.02" zfar="{max(120.0, 2 * overview_h):.0f}" fogstart="{config.fog_start}"
+         fogend="{config.fog_end}" haze="0.4"/>
     <rgba fog="{_f(wr, wg, wb)} 1" haze="{_f(min(1, wr + 0.15), min(1, wg + 0.15), min(1, wb + 0.15))} 1"/>
     <headlight ambient="0.35 0.4 0.42" diffuse="0.4 0.45 0.45" specular="0 0 0"/>
   </visual>
   <asset>
     <texture name="water_sky" type="skybox" builtin="gradient" rgb1="{_f(wr + 0.1, wg + 0.1, wb + 0.1)}"
              rgb2="{_f(wr * 0.3, wg * 0.3, wb * 0.3)}" width="64" height="64"/>
-    <texture name="sand_tex" type="2d" builtin="checker" rgb1="0.55 0.5 0.36" rgb2="0.47 0.43 0.3"
-             mark="random" random="0.06" markrgb="0.35 0.32 0.22" width="128" height="128"/>
+    <texture name="sand_tex" type="2d" builtin="checker" rgb1="0.54 0.5 0.36" rgb2="0.5 0.46 0.33"
+             mark="random" random="0.15" markrgb="0.4 0.37 0.26" width="128" height="128"/>
     <material name="sand_mat" texture="sand_tex" texrepeat="{span / 2:.1f} {span / 2:.1f}" specular="0"/>
     <material name="gate_mat" rgba="{_f(*config.gate_rgb)} 1" specular="0.1" emission="0.25"/>
   </asset>

@@ -192,6 +192,10 @@ def test_bad_input_errors():
         FishGatesEnv(motion_mode="warp")
     with pytest.raises(ValueError, match="gate width must be a positive"):
         FishGatesEnv(gate_width=-1.0)
+    with pytest.raises(ValueError, match="max_episode_steps must be an integer >= 1"):
+        FishGatesEnv(max_episode_steps=0)
+    with pytest.raises(ValueError, match="control_dt must be in"):
+        FishGatesEnv(control_dt=-0.1)
     env = FishGatesEnv(task="short")
     env.reset(seed=0)
     with pytest.raises(ValueError, match=r"shape \(4,\)"):

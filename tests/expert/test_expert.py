@@ -5,23 +5,10 @@ import pytest
 
 from fishbot import schema
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.expert.gate_expert import GateExpert
+from fishbot.expert.gate_expert import GateExpert, run_episode
 from fishbot.tracks import PAPER_TRACKS
 
 SEEDS = range(20)
-
-
-def run_expert(env, expert, seed):
-    _, info = env.reset(seed=seed)
-    expert.reset()
-    done = np.zeros(env.num_envs, bool)
-    commands = []
-    while not done.all():
-        a = expert.act(info["fish_pose"], info["target_gate"])
-        commands.append(a)
-        _, _, term, trunc, info = env.step(a)
-        done |= term | trunc
-    return info, np.array(commands)
 
 
 @pytest.mark.parametrize("n_fish", [1, 3])
@@ -32,12 +19,12 @@ def test_expert_gate_rate(track, mode, n_fish):
     expert = GateExpert.for_env(env)
     passed = total = 0
     for seed in SEEDS:
-        info, commands = run_expert(env, expert, seed)
+        info, commands = run_episode(env, expert, seed)
         passed += int(info["gates_passed"].sum())
         total += int(info["n_gates"].sum())
         # Smooth and within bounds.
         assert (commands >= schema.ACTION_LOW).all() and (commands <= schema.ACTION_HIGH).all()
-        jumps = np.abs(np.diff(commands, axis=0)).max(axis=(0, 1))
+        jumps = np.abs(np.diff(commands, axis=0)).max(axis=(0, 1))  # per [u, v, w, r]
         assert (jumps <= np.asarray(expert.params.max_delta) + 1e-6).all()
     rate = passed / total
     print(f"{track} {mode} n_fish={n_fish}: {passed}/{total} = {rate:.4f}")

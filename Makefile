@@ -1,0 +1,35 @@
+# Every target sets itself up on a fresh machine: `make demo` and `make test` are the README's two
+# commands. python3 resolves to 3.12 through .python-version (pyenv); lerobot 0.6 needs >= 3.12.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+export MUJOCO_GL ?= egl
+export HF_HUB_OFFLINE ?= 1
+
+.PHONY: setup demo test bench expert-report lint
+
+$(STAMP): pyproject.toml
+	$(PY) -m uv --version >/dev/null 2>&1 || $(PY) -m pip install --quiet uv
+	$(PY) -m uv venv $(VENV) --python 3.12 --allow-existing
+	$(PY) -m uv pip install --python $(BIN)/python -e '.[dev]'
+	touch $@
+
+setup: $(STAMP)
+
+demo: setup  ## the main job: 3 expert fish through the noisy S-track -> outputs/demo/
+	$(BIN)/fishbot-demo
+
+test: setup  ## the whole suite, both cores
+	$(BIN)/ruff check fishbot tests scripts lerobot_policy_fishbot
+	$(BIN)/python -m pytest -n 2 --durations=15
+
+bench: setup  ## env step vs raw MuJoCo loop, side by side
+	$(BIN)/python scripts/benchmark_env.py
+
+expert-report: setup  ## expert gate rates per track, mode and school size
+	$(BIN)/python scripts/expert_report.py
+
+lint: setup
+	$(BIN)/ruff format --check fishbot tests scripts lerobot_policy_fishbot
+	$(BIN)/ruff check fishbot tests scripts lerobot_policy_fishbot

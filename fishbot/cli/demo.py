@@ -1,0 +1,323 @@
+"""``fishbot-demo``: a school of fish swims a gate track; writes a trajectory plot, a video and a summary.
+
+Until a trained policy exists the fish are driven by the privileged
+:class:`~fishbot.expert.gate_expert.GateExpert` (true gate poses in). The loop only talks to a
+:class:`Controller` (``reset()`` / ``act(obs, info)``), so a learned policy (a later ``--policy.path``)
+can take the expert's place without touching the rest.
+
+Examples::
+
+    fishbot-demo                                   # 3 fish, noisy S-track, kinematic
+    fishbot-demo --task=circle --n_fish=5 --motion_mode=dynamic --output_dir=outputs/demo_circle
+    fishbot-demo --randomize=true --seed=3 --video=false
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import draccus
+import numpy as np
+from tqdm import tqdm
+
+from fishbot import viz
+from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
+from fishbot.expert.gate_expert import GateExpert
+
+VIEWS = ("map", "overview", "chase")
+
+
+@dataclass
+class DemoConfig:
+    """Run a school of fish through a gate track and save a plot, a video and a JSON summary."""
+
+    task: str = "noisy_s_curve"
+    """Track name (fishbot.tracks.TRACKS): straight, s_curve, circle, noisy_s_curve, short."""
+    n_fish: int = 3
+    """Number of fish swimming together in the shared scene (>= 1)."""
+    motion_mode: str = "kinematic"
+    """``kinematic`` (paper's Eq. 1-5) or ``dynamic`` (MuJoCo rigid body + motion controller)."""
+    seed: int = 0
+    """Seed of the episode (domain randomisation and start jitter when randomize is on)."""
+    randomize: bool = False
+    """Domain randomisation: water colour, fog, light, gate colour and start pose."""
+    output_dir: str = "outputs/demo"
+    """Folder for trajectories.png, demo.mp4 and summary.json (created if missing)."""
+    fps: int | None = None
+    """Video playback rate (frames/s); default: the env's control rate, i.e. real time."""
+    video: bool = True
+    """Render and write demo.mp4 (the ``view`` panel next to every fish's FPV); off is faster."""
+    max_steps: int | None = None
+    """Stop after this many control steps; default: the env's time limit."""
+    view: str = "map"
+    """Video's main panel: ``map`` (schematic top view with trails and a zoom on the school),
+    ``overview`` (the env's top-down camera) or ``chase`` (chase camera behind fish 0)."""
+
+
+class Controller(Protocol):
+    """What drives the school: batched commands (N, 4) = [u, v, w, r] for all fish each step."""
+
+    name: str
+    """Short description for the summary (e.g. ``gate_expert`` or a policy path)."""
+
+    def reset(self) -> None:
+        """Forget any state; called at every episode start."""
+        ...
+
+    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
+        """Commands (N, 4) float32 for the vector env's observation and info of the current step."""
+        ...
+
+
+class ExpertController:
+    """The privileged gate expert as a :class:`Controller` (reads true poses from ``info``)."""
+
+    name = "gate_expert"
+
+    def __init__(self, env: FishSchoolVectorEnv):
+        self.expert = GateExpert.for_env(env)
+
+    def reset(self) -> None:
+        """Forget the previous command (rate limiter)."""
+        self.expert.reset()
+
+    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
+        """Expert commands (N, 4) from ``info['fish_pose']`` and ``info['target_gate']``."""
+        return self.expert.act(info["fish_pose"], info["target_gate"])
+
+
+def make_controller(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Controller:
+    """The controller for ``cfg``: today always the expert (a ``policy.path`` option goes here later)."""
+    return ExpertController(env)
+
+
+@dataclass
+class FishResult:
+    """Outcome of one fish's episode (a ``summary.json`` entry)."""
+
+    gates_passed: int
+    """Gate passages counted."""
+    n_gates: int
+    """Passages of a complete run (laps x gates)."""
+    gates_missed: int
+    """Gates skipped by crossing their plane outside the opening."""
+    collisions: int
+    """Contact onsets with frames and other fish."""
+    gate_collisions: int
+    """Contact onsets with gate frames."""
+    fish_collisions: int
+    """Contact onsets with other fish."""
+    success: bool
+    """Every gate passed."""
+    termination: str
+    """Why the episode ended (success, track_end, out_of_arena, stuck, diverged, time_limit, max_steps)."""
+    steps: int
+    """Control steps until the fish was done."""
+    time_s: float
+    """Simulated time until the fish was done (s)."""
+
+
+class EpisodeRecorder:
+    """Collects the fish trajectories and streams the video frames of one episode.
+
+    Args:
+        env: the school env.
+        max_steps: capacity of the trajectory buffer (steps after the reset).
+        view: the video's main panel: ``map``, ``overview`` or ``chase`` (see :class:`DemoConfig`).
+        writer: where frames go; None records trajectories only.
+    """
+
+    def __init__(self, env: FishSchoolVectorEnv, max_steps: int, view: str, writer: viz.VideoWriter | None):
+        self.env = env
+        self.view = view
+        self.writer = writer
+        n = env.num_envs
+        self.positions = np.zeros((max_steps + 1, n, 3))
+        self.length = np.zeros(n, dtype=int)
+        rows = min(n, 3)
+        self.map = viz.TrackMap(env.school.track, height=max(480, rows * 160)) if view == "map" else None
+
+    def trajectory(self, i: int) -> np.ndarray:
+        """Positions (T, 3) of fish ``i`` recorded so far (frozen once it is done)."""
+        return self.positions[: self.length[i], i]
+
+    def record(self, obs: dict[str, Any], info: dict[str, Any], moved: np.ndarray, done: np.ndarray) -> None:
+        """Append the poses of the fish that ``moved`` this step; write a frame when recording video."""
+        idx = np.flatnonzero(moved)
+        self.positions[self.length[idx], idx] = info["fish_pose"][idx, :3]
+        self.length[idx] += 1
+        if self.writer is not None:
+            self.writer.write(self.frame(obs, info, done))
+
+    def main_panel(self, info: dict[str, Any], done: np.ndarray) -> np.ndarray:
+        """The left panel of a video frame (see ``DemoConfig.view``)."""
+        s = self.env.school
+        if self.map is not None:
+            trails = [self.trajectory(i) for i in range(self.env.num_envs)]
+            return self.map.render(info["fish_pose"], trails, targets=info["target_gate"], follow=~done)
+        if self.view == "chase":
+            return s.render_chase(0)
+        return s.render_overview()
+
+    def frame(self, obs: dict[str, Any], info: dict[str, Any], done: np.ndarray) -> np.ndarray:
+        """One video frame: main panel, FPV tiles, time and gates passed per fish."""
+        s = self.env.school
+        passed, n_gates = info["gates_passed"], info["n_gates"]
+        header = f"{s.track.spec.name}  t = {s.steps * s.control_dt:5.1f} s  gates " + " ".join(
+            f"{int(p)}/{int(g)}" for p, g in zip(passed, n_gates, strict=True)
+        )
+        labels = []
+        for i in range(self.env.num_envs):
+            label = f"fish {i}  {int(passed[i])}/{int(n_gates[i])}"
+            if done[i]:
+                label = f"{info['termination'][i] or 'done'}\n{label}"
+            labels.append(label)
+        return viz.compose_frame(
+            self.main_panel(info, done), obs["pixels"]["fpv"], header, labels, dimmed=done
+        )
+
+
+def run_demo(cfg: DemoConfig) -> dict[str, Any]:
+    """Run one episode of the school as configured; write the outputs; return the summary dict."""
+    if cfg.view not in VIEWS:
+        raise ValueError(f"view must be one of {VIEWS}, got {cfg.view!r}")
+    out_dir = Path(cfg.output_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    env = FishSchoolVectorEnv(
+        n_fish=cfg.n_fish,
+        task=cfg.task,
+        motion_mode=cfg.motion_mode,
+        randomize=cfg.randomize,
+        observe_fpv=cfg.video,  # the expert needs no pixels; a vision policy will need observe_fpv=True
+    )
+    try:
+        controller = make_controller(cfg, env)
+        s = env.school
+        n = env.num_envs
+        fps = cfg.fps or int(env.metadata["render_fps"])
+        max_steps = cfg.max_steps or env._max_episode_steps
+        video_path = out_dir / "demo.mp4"
+
+        t0 = time.perf_counter()
+        writer = viz.VideoWriter(video_path, fps) if cfg.video else None
+        rec = EpisodeRecorder(env, max_steps, cfg.view, writer)
+        try:
+            obs, info = env.reset(seed=cfg.seed)
+            controller.reset()
+            done = np.zeros(n, dtype=bool)
+            done_step = np.zeros(n, dtype=int)
+            rec.record(obs, info, ~done, done)
+            steps = 0
+            with tqdm(total=max_steps, desc=f"{cfg.task} x{n}", unit="step", leave=False) as bar:
+                while not done.all() and steps < max_steps:
+                    obs, _, terminated, truncated, info = env.step(controller.act(obs, info))
+                    steps += 1
+                    active = ~done  # fish that moved this step (a fish finishing now records its last pose)
+                    newly = (terminated | truncated) & active
+                    done_step[newly] = steps
+                    done |= newly
+                    rec.record(obs, info, active, done)
+                    bar.update(1)
+                    bar.set_postfix(
+                        gates="/".join(str(int(g)) for g in info["gates_passed"]),
+                        done=int(done.sum()),
+                        refresh=False,
+                    )
+        finally:
+            if writer is not None:
+                writer.close()
+        wall = time.perf_counter() - t0
+        done_step[~done] = steps
+
+        fish: list[FishResult] = []
+        for i in range(n):
+            reason = str(info["termination"][i]) or ("max_steps" if not done[i] else "")
+            fish.append(
+                FishResult(
+                    gates_passed=int(info["gates_passed"][i]),
+                    n_gates=int(info["n_gates"][i]),
+                    gates_missed=int(info["gates_missed"][i]),
+                    collisions=int(info["collisions"][i]),
+                    gate_collisions=int(info["gate_collisions"][i]),
+                    fish_collisions=int(info["fish_collisions"][i]),
+                    success=bool(info["is_success"][i]),
+                    termination=reason,
+                    steps=int(done_step[i]),
+                    time_s=round(float(done_step[i] * s.control_dt), 3),
+                )
+            )
+        plot_path = viz.plot_trajectories(
+            s.track,
+            [rec.trajectory(i) for i in range(n)],
+            out_dir / "trajectories.png",
+            title=f"{cfg.task} · {cfg.motion_mode} · {controller.name} · seed {cfg.seed}",
+            labels=[f"fish {i}: {f.gates_passed}/{f.n_gates} ({f.termination})" for i, f in enumerate(fish)],
+        )
+        summary: dict[str, Any] = {
+            "track": s.track.spec.name,
+            "motion_mode": cfg.motion_mode,
+            "controller": controller.name,
+            "seed": cfg.seed,
+            "randomize": cfg.randomize,
+            "n_fish": n,
+            "steps": steps,
+            "sim_time_s": round(steps * s.control_dt, 3),
+            "wall_time_s": round(wall, 3),
+            "success_rate": float(np.mean([f.success for f in fish])),
+            "fish": [asdict(f) for f in fish],
+            "outputs": {
+                "trajectories": str(plot_path),
+                "video": str(video_path) if cfg.video else None,
+                "video_fps": fps if cfg.video else None,
+            },
+            "config": asdict(cfg),
+        }
+        if s.randomize:
+            summary["randomization"] = s.randomization_values
+        summary_path = out_dir / "summary.json"
+        summary_path.write_text(json.dumps(summary, indent=2) + "\n")
+        summary["outputs"]["summary"] = str(summary_path)
+        return summary
+    finally:
+        env.close()
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """Human-readable lines of :func:`run_demo`'s summary."""
+    lines = [
+        f"{summary['track']} ({summary['motion_mode']}, {summary['controller']}, seed {summary['seed']}): "
+        f"{summary['steps']} steps = {summary['sim_time_s']:.1f} s simulated, "
+        f"{summary['wall_time_s']:.1f} s wall time"
+    ]
+    for i, f in enumerate(summary["fish"]):
+        coll = "collision" if f["collisions"] == 1 else "collisions"
+        if f["success"]:
+            outcome = "success"
+        elif f["termination"] == "max_steps":
+            outcome = "stopped at max_steps"
+        else:
+            outcome = f"failed ({f['termination']})"
+        lines.append(
+            f"  fish {i}: {f['gates_passed']}/{f['n_gates']} gates, {f['collisions']} {coll}, {outcome}"
+            f" after {f['time_s']:.1f} s"
+        )
+    out = summary["outputs"]
+    lines.append(f"  trajectories: {out['trajectories']}")
+    if out["video"]:
+        lines.append(f"  video:        {out['video']} ({out['video_fps']} fps)")
+    lines.append(f"  summary:      {out['summary']}")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    """Console entry point ``fishbot-demo``."""
+    cfg = draccus.parse(DemoConfig)
+    print(format_summary(run_demo(cfg)))
+
+
+if __name__ == "__main__":
+    main()
