@@ -148,10 +148,7 @@ class FishGatesEnv(gym.Env):
         )
 
     def _info(self) -> dict:
-        # Fish 0's entries, numpy scalars as Python scalars.
-        return {
-            k: v[0].item() if isinstance(v[0], np.generic) else v[0] for k, v in self.school.info().items()
-        }
+        return self.school.info(fish=0)
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -211,6 +208,7 @@ class FishSchoolVectorEnv(VectorEnv):
         self.task = self.school.track.spec.name
         self.task_description = f"swim through the gates of the {self.task} track"
         self._np_random = None
+        self._all_fish = np.ones(self.num_envs, dtype=bool)
 
     def _obs(self) -> dict:
         s = self.school
@@ -226,8 +224,8 @@ class FishSchoolVectorEnv(VectorEnv):
         info = self.school.info()
         if extra:
             info.update(extra)
-        for k in list(info):
-            info[f"_{k}"] = np.ones(self.num_envs, dtype=bool)
+        # gymnasium's vector-info masks: every fish has every key, every step (one shared array).
+        info.update({f"_{k}": self._all_fish for k in list(info)})
         return info
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None) -> tuple[dict, dict]:

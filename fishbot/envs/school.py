@@ -26,11 +26,14 @@ ATTITUDE_GAIN_KINEMATIC = 2.0
 """Kinematic mode's roll/pitch self-stabilisation: p = -k φ, q = -k θ (1/s)."""
 MIN_MEAN_SPEED = 0.4
 """Time limit: the path length at this speed (m/s), plus 20 s."""
-_DIVERGENCE_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQACC,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-)
+_DIVERGENCE_WARNINGS = [
+    int(w)
+    for w in (
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+    )
+]
 
 
 @dataclass(frozen=True)
@@ -177,8 +180,9 @@ class FishSchool:
         self.success = np.zeros(n, dtype=bool)
         self.reason = np.array([""] * n, dtype=object)
         self.diverged = np.zeros(n, dtype=bool)
-        self._kin_pose = self.default_start.copy()
-        self._kin_nu = np.zeros((n, 6))
+        # The true state after the last step, read once per step (both modes): pose η, body velocity ν.
+        self._pose = self.default_start.copy()
+        self._vel = np.zeros((n, 6))
         self._last_fpv: list[np.ndarray | None] = [None] * n
         self.tracker = GateTracker(self.track, n, self.params, self.control_dt, self.lanes)
         self._warnings = 0
@@ -194,8 +198,9 @@ class FishSchool:
         m.geom_conaffinity[self._hull_geoms] = 1
         if self.randomize:
             start = self._apply_randomization(start)
-        self._kin_pose = start
         self.physics.reset(start)
+        self._pose = self.physics.poses()
+        self._vel = np.zeros((self.n_fish, 6))
         self.controller.reset()
 
     def _apply_randomization(self, start: np.ndarray) -> np.ndarray:
@@ -247,39 +252,53 @@ class FishSchool:
         """Advance one control step. Returns per-fish arrays (see the env docstrings)."""
         cmd = self.validate_action(action)
         active = ~self.done
-        cmd[~active] = 0.0
+        all_active = bool(active.all())
+        if not all_active:
+            cmd[~active] = 0.0
         ph = self.physics
-        prev_pos = ph.positions()
+        pose = self._pose
         diverged_now = False
         if self.motion_mode == "kinematic":
-            pose = self._kin_pose
             nu = np.zeros((self.n_fish, 6))
             nu[:, :3] = cmd[:, :3]
             nu[:, 5] = cmd[:, 3]
             nu[:, 3] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 3]
             nu[:, 4] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 4]
-            nu[~active] = 0.0
+            if not all_active:
+                nu[~active] = 0.0
             try:
                 new_pose = kinematics.integrate(pose, nu, self.control_dt)
             except kinematics.KinematicSingularityError:
                 new_pose, diverged_now = pose, True
             if not np.isfinite(new_pose).all():
                 new_pose, diverged_now = pose, True
-            self._kin_pose, self._kin_nu = new_pose, nu
-            ph.set_poses(new_pose, nu)
+            # qvel only informs MuJoCo-side readers (mj_fwdPosition ignores it): zero keeps it cheap.
+            ph.set_poses(new_pose)
             ph.forward_kinematics()
+            new_vel = nu
         else:
-            ph.set_servo_targets(self.controller.servo_targets(cmd, ph.body_velocities()))
+            ph.set_servo_targets(self.controller.servo_targets(cmd, self._vel))
             ph.step(self.substeps)
-            warnings = sum(int(ph.data.warning[w].number) for w in _DIVERGENCE_WARNINGS)
+            warnings = int(ph.data.warning.number[_DIVERGENCE_WARNINGS].sum())
             if warnings > self._warnings or not ph.is_finite():
                 diverged_now = True
             self._warnings = warnings
+            new_pose, new_vel = (pose, self._vel) if diverged_now else (ph.poses(), ph.body_velocities())
         self.steps += 1
-        new_pos = ph.positions()
-        if diverged_now:
-            new_pos = prev_pos  # no gate counts on a blown-up state
-        events = self.tracker.update(prev_pos, new_pos, ph.contact_flags(), active)
+        # A blown-up state never counts a gate: the fish stays where it was.
+        events = self.tracker.update(pose[:, :3], new_pose[:, :3], ph.contact_flags(), active)
+        self._pose, self._vel = new_pose, new_vel
+        if not (events["eventful"] or diverged_now or self.steps >= self.max_episode_steps):
+            # The common step: nothing passed, hit or ended (skips a dozen small-array operations).
+            zeros, no = np.zeros(self.n_fish), np.zeros(self.n_fish, dtype=bool)
+            return {
+                "reward": zeros,
+                "reward_gate": zeros,
+                "reward_collision": zeros.copy(),
+                "terminated": no,
+                "truncated": no.copy(),
+                "active": active,
+            }
         n_targets = self.tracker.n_targets
         r_gate = events["passed_now"] / n_targets
         r_coll = -self.params.collision_penalty * events["new_collisions"]
@@ -320,23 +339,22 @@ class FishSchool:
     # --- observations -----------------------------------------------------------------------------
     def fish_state(self) -> np.ndarray:
         """``observation.state`` (N, 8): [u, v, w, p, q, r, roll, pitch] (schema.STATE_NAMES)."""
-        if self.motion_mode == "kinematic":
-            vel, att = self._kin_nu, self._kin_pose[:, 3:5]
-        else:
-            vel, att = self.physics.body_velocities(), self.physics.poses()[:, 3:5]
-        return np.concatenate([vel, att], axis=1).astype(np.float32)
+        return np.concatenate([self._vel, self._pose[:, 3:5]], axis=1).astype(np.float32)
 
     def poses(self) -> np.ndarray:
         """True fish poses (N, 6) [x, y, z, roll, pitch, yaw]."""
-        return self._kin_pose.copy() if self.motion_mode == "kinematic" else self.physics.poses()
+        return self._pose.copy()
 
     def gate_pose(self) -> np.ndarray:
         """Gate-pose label (N, 4) of each fish's target gate (its lane's aim point is not used)."""
-        ph = self.physics
-        pose = self.poses()
+        pose = self._pose
         g = self.tracker.target_gates()
         return gate_pose_label(
-            pose[:, :3], ph.rotations(), pose[:, 5], self.track.gate_pos[g], self.track.gate_yaw[g]
+            pose[:, :3],
+            kinematics.rotation_S(pose[:, 3:]),
+            pose[:, 5],
+            self.track.gate_pos[g],
+            self.track.gate_yaw[g],
         )
 
     def fpv(self, i: int) -> np.ndarray:
@@ -357,9 +375,25 @@ class FishSchool:
             obs["gate_pose"] = self.gate_pose()[i]
         return obs
 
-    def info(self) -> dict[str, np.ndarray]:
-        """Per-fish info arrays."""
+    def info(self, fish: int | None = None) -> dict:
+        """Per-fish info arrays, or Python scalars of one ``fish`` (the single-fish env's ``info``)."""
         t = self.tracker
+        if fish is not None:
+            i = fish
+            return {
+                "is_success": bool(self.success[i]),
+                "gates_passed": int(t.passed[i]),
+                "gates_missed": int(t.missed[i]),
+                "n_gates": t.n_targets,
+                "collisions": int(t.gate_collisions[i] + t.fish_collisions[i]),
+                "gate_collisions": int(t.gate_collisions[i]),
+                "fish_collisions": int(t.fish_collisions[i]),
+                "seabed_contacts": int(t.seabed_contacts[i]),
+                "fish_pose": self._pose[i].copy(),
+                "target_gate": int(t.target[i]),
+                "diverged": bool(self.diverged[i]),
+                "termination": str(self.reason[i]),
+            }
         return {
             "is_success": self.success.copy(),
             "gates_passed": t.passed.copy(),

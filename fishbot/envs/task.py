@@ -1,7 +1,8 @@
-"""Task logic over the physics: gate passing, collisions, progress, the gate-pose label. Pure numpy.
+"""Task logic over the physics: gate passing, collisions, progress, the gate-pose label.
 
-All functions are vectorised over fish; none touches MuJoCo, so the gate rules are unit-tested with
-hand-made positions (``tests/envs/test_task.py``).
+None of it touches MuJoCo, so the gate rules are unit-tested with hand-made positions
+(``tests/envs/test_task.py``). The per-step tracker works fish by fish in scalar Python: a school has
+a handful of fish, and small-array numpy costs more than the arithmetic.
 """
 
 from __future__ import annotations
@@ -23,6 +24,40 @@ def gate_frames(track: Track) -> tuple[np.ndarray, np.ndarray]:
     return np.stack([c, s, z], axis=1), np.stack([-s, c, z], axis=1)
 
 
+def crossing(
+    prev: list[float],
+    new: list[float],
+    centre: list[float],
+    normal: list[float],
+    left: list[float],
+    half_width: float,
+    half_height: float,
+    miss_window: float,
+) -> int:
+    """Classify one fish's move ``prev → new`` against its target gate (3-vectors, scalar math).
+
+    Returns ``PASS`` when the centre crosses the gate plane forwards inside the opening, ``MISS``
+    when it crosses forwards outside the opening but within ``miss_window`` metres of the gate centre
+    (the gate is skipped), ``NONE`` otherwise (no crossing, a backwards crossing, or a crossing of the
+    plane's far extension). Scalar on purpose: it runs for every fish at every step.
+    """
+    d0 = [p - c for p, c in zip(prev, centre, strict=True)]
+    d1 = [p - c for p, c in zip(new, centre, strict=True)]
+    s0 = d0[0] * normal[0] + d0[1] * normal[1] + d0[2] * normal[2]
+    s1 = d1[0] * normal[0] + d1[1] * normal[1] + d1[2] * normal[2]
+    if not (s0 < 0.0 <= s1):
+        return NONE
+    frac = -s0 / (s1 - s0)
+    hit = [a + frac * (b - a) for a, b in zip(d0, d1, strict=True)]
+    lat = abs(hit[0] * left[0] + hit[1] * left[1] + hit[2] * left[2])
+    vert = abs(hit[2])
+    if lat <= half_width and vert <= half_height:
+        return PASS
+    if lat <= miss_window and vert <= miss_window:
+        return MISS
+    return NONE
+
+
 def plane_crossing(
     prev: np.ndarray,
     new: np.ndarray,
@@ -33,28 +68,9 @@ def plane_crossing(
     half_height: float,
     miss_window: float,
 ) -> np.ndarray:
-    """Classify each fish's move ``prev → new`` (N, 3) against its target gate (N, 3 each).
-
-    Returns (N,) int: ``PASS`` when the centre crosses the gate plane forwards inside the opening,
-    ``MISS`` when it crosses forwards outside the opening but within ``miss_window`` metres of the
-    gate centre (the gate is skipped), ``NONE`` otherwise (no crossing, a backwards crossing, or a
-    crossing of the plane's far extension).
-    """
-    s0 = np.einsum("ij,ij->i", prev - centre, normal)
-    s1 = np.einsum("ij,ij->i", new - centre, normal)
-    forward = (s0 < 0.0) & (s1 >= 0.0)
-    out = np.zeros(len(prev), dtype=np.int64)
-    if not forward.any():
-        return out
-    frac = np.where(forward, -s0 / np.where(forward, s1 - s0, 1.0), 0.0)
-    hit = prev + frac[:, None] * (new - prev) - centre
-    lat = np.abs(np.einsum("ij,ij->i", hit, left))
-    vert = np.abs(hit[:, 2])
-    inside = (lat <= half_width) & (vert <= half_height)
-    near = (lat <= miss_window) & (vert <= miss_window)
-    out[forward & inside] = PASS
-    out[forward & ~inside & near] = MISS
-    return out
+    """:func:`crossing` for each row of (N, 3) arrays; returns (N,) int."""
+    rows = zip(prev.tolist(), new.tolist(), centre.tolist(), normal.tolist(), left.tolist(), strict=True)
+    return np.array([crossing(*r, half_width, half_height, miss_window) for r in rows], dtype=np.int64)
 
 
 def gate_pose_label(
@@ -121,6 +137,20 @@ class GateTracker:
         self._prev_contacts = np.zeros((n, 3), dtype=bool)
         self.best_dist = np.full(n, np.inf)
         self.since_progress = np.zeros(n)
+        self._half = (track.spec.gate.width / 2, track.spec.gate.height / 2)
+        self._arena = (self.arena_lo.tolist(), self.arena_hi.tolist())
+        # Target-gate geometry per fish as Python lists, refreshed only when a target changes.
+        self._geometry: list[tuple[list[float], list[float], list[float]]] = [([], [], [])] * n
+        self._aim_list: list[list[float]] = [[]] * n
+        for i in range(n):
+            self._refresh_target(i)
+        self._aim = np.array(self._aim_list)
+
+    def _refresh_target(self, i: int) -> None:
+        g = self.track.sequence[min(self.target[i], self.n_targets - 1)]
+        centre, left = self.track.gate_pos[g], self.lefts[g]
+        self._geometry[i] = (centre.tolist(), self.normals[g].tolist(), left.tolist())
+        self._aim_list[i] = (centre + self.lanes[i] * left).tolist()
 
     @property
     def n_targets(self) -> int:
@@ -137,8 +167,7 @@ class GateTracker:
 
     def aim_points(self) -> np.ndarray:
         """(N, 3) each fish's aim point: its target gate's centre shifted to the fish's lane."""
-        g = self.target_gates()
-        return self.track.gate_pos[g] + self.lanes[:, None] * self.lefts[g]
+        return self._aim.copy()
 
     def update(
         self, prev_pos: np.ndarray, new_pos: np.ndarray, contacts: np.ndarray, active: np.ndarray
@@ -146,45 +175,64 @@ class GateTracker:
         """Advance the trackers by one control step for the ``active`` fish.
 
         Returns per-fish arrays: ``passed_now``, ``missed_now``, ``new_collisions``, ``out_of_arena``,
-        ``stuck``.
+        ``stuck``; and ``eventful``, False when none of them is set for any fish (the common step).
         """
-        g = self.target_gates()
-        size = self.track.spec.gate
-        result = plane_crossing(
-            prev_pos,
-            new_pos,
-            self.track.gate_pos[g],
-            self.normals[g],
-            self.lefts[g],
-            size.width / 2,
-            size.height / 2,
-            self.params.miss_window,
-        )
-        result[~active | self.finished()] = NONE
-        passed_now = result == PASS
-        missed_now = result == MISS
-        self.passed += passed_now
-        self.missed += missed_now
-        advanced = passed_now | missed_now
-        self.target += advanced
-
-        onset = contacts & ~self._prev_contacts & active[:, None]
-        self._prev_contacts = contacts.copy()
-        self.gate_collisions += onset[:, 0]
-        self.fish_collisions += onset[:, 1]
-        self.seabed_contacts += onset[:, 2]
-        new_collisions = onset[:, 0].astype(np.int64) + onset[:, 1]
-
-        dist = np.linalg.norm(self.aim_points() - new_pos, axis=1)
-        improved = advanced | (dist < self.best_dist - self.params.progress_eps)
-        self.best_dist = np.where(improved, dist, self.best_dist)
-        self.since_progress = np.where(improved, 0.0, self.since_progress + self.dt)
-        stuck = active & (self.since_progress > self.params.stuck_time)
-        out = active & ((new_pos < self.arena_lo).any(axis=1) | (new_pos > self.arena_hi).any(axis=1))
+        n = self.n_fish
+        p = self.params
+        passed_now = np.zeros(n, dtype=bool)
+        missed_now = np.zeros(n, dtype=bool)
+        new_collisions = np.zeros(n, dtype=np.int64)
+        out = np.zeros(n, dtype=bool)
+        stuck = np.zeros(n, dtype=bool)
+        prev, new = prev_pos.tolist(), new_pos.tolist()
+        lo, hi = self._arena
+        any_contact = bool(contacts.any()) or bool(self._prev_contacts.any())
+        changed = eventful = False
+        for i in range(n):
+            if not active[i]:
+                continue
+            advanced = False
+            if self.target[i] < self.n_targets:
+                res = crossing(prev[i], new[i], *self._geometry[i], *self._half, p.miss_window)
+                if res != NONE:
+                    advanced = changed = True
+                    self.target[i] += 1
+                    if res == PASS:
+                        self.passed[i] += 1
+                        passed_now[i] = True
+                    else:
+                        self.missed[i] += 1
+                        missed_now[i] = True
+            if any_contact:
+                c, was = contacts[i], self._prev_contacts[i]
+                gate_hit, fish_hit, seabed_hit = c[0] and not was[0], c[1] and not was[1], c[2] and not was[2]
+                self.gate_collisions[i] += gate_hit
+                self.fish_collisions[i] += fish_hit
+                self.seabed_contacts[i] += seabed_hit
+                new_collisions[i] = int(gate_hit) + int(fish_hit)
+                eventful = eventful or bool(gate_hit or fish_hit)
+            x, y, z = new[i]
+            out[i] = not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1] and lo[2] <= z <= hi[2])
+            if advanced:
+                self._refresh_target(i)
+            ax, ay, az = self._aim_list[i]
+            dist = ((ax - x) ** 2 + (ay - y) ** 2 + (az - z) ** 2) ** 0.5
+            if advanced or dist < self.best_dist[i] - p.progress_eps:
+                self.best_dist[i] = dist
+                self.since_progress[i] = 0.0
+            else:
+                self.since_progress[i] += self.dt
+                stuck[i] = self.since_progress[i] > p.stuck_time
+            eventful = eventful or advanced or bool(out[i] or stuck[i])
+        if any_contact:
+            self._prev_contacts = contacts & active[:, None] | self._prev_contacts & ~active[:, None]
+        if changed:
+            self._aim = np.array(self._aim_list)
         return {
             "passed_now": passed_now,
             "missed_now": missed_now,
             "new_collisions": new_collisions,
             "out_of_arena": out,
             "stuck": stuck,
+            "eventful": eventful,
         }

@@ -17,6 +17,9 @@ Every function accepts one pose of shape ``(6,)`` or a batch ``(N, 6)``; no simu
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 
 POSE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -110,8 +113,39 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
     return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
 
 
+def eq5_rates(pose: Sequence[float], nu: Sequence[float]) -> tuple[float, ...]:
+    """Eq. 5 exactly as printed: ``η̇`` of one fish from its pose and body velocity, in scalar math.
+
+    The expanded form of Eq. 4; :func:`pose_derivative` evaluates the matrix form, and a test checks
+    that both agree. This one is ~10× faster for a few fish (no small-array numpy overhead), so the
+    env's integrator uses it.
+
+    Raises:
+        KinematicSingularityError: at pitch θ = ±90°.
+    """
+    _, _, _, phi, theta, psi = pose
+    u, v, w, p, q, r = nu
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
+    sp, cp = math.sin(psi), math.cos(psi)
+    if abs(ct) < GIMBAL_LOCK_MARGIN:
+        raise KinematicSingularityError(
+            "pitch θ = ±90° makes C (Eq. 3) singular (1/cos θ); keep |pitch| < 90° "
+            f"(got {math.degrees(theta)} deg)"
+        )
+    tt = st / ct
+    return (
+        u * cp * ct + v * (cp * st * sf - sp * cf) + w * (cp * st * cf + sp * sf),
+        u * sp * ct + v * (sp * st * sf + cp * cf) + w * (sp * st * cf - cp * sf),
+        -u * st + v * ct * sf + w * ct * cf,
+        p + q * sf * tt + r * cf * tt,
+        q * cf - r * sf,
+        q * sf / ct + r * cf / ct,
+    )
+
+
 def integrate(pose: np.ndarray, nu: np.ndarray, dt: float, substeps: int = 1) -> np.ndarray:
-    """Integrate Eq. 4 over ``dt`` seconds with body velocity ``nu`` held constant (classic RK4).
+    """Integrate Eq. 5 over ``dt`` seconds with body velocity ``nu`` held constant (classic RK4).
 
     Args:
         pose: (6,) or (N, 6) pose ``[ξ, η, ζ, φ, θ, ψ]``.
@@ -125,16 +159,50 @@ def integrate(pose: np.ndarray, nu: np.ndarray, dt: float, substeps: int = 1) ->
     if not dt > 0 or substeps < 1:
         raise ValueError(f"need dt > 0 and substeps >= 1, got dt={dt}, substeps={substeps}")
     x = np.array(pose, dtype=np.float64)
-    nu = np.asarray(nu, dtype=np.float64)
+    nus = np.asarray(nu, dtype=np.float64)
+    if x.shape[-1] != 6 or nus.shape != x.shape:
+        raise ValueError(f"pose and nu need the same shape (..., 6), got {x.shape} and {nus.shape}")
     h = dt / substeps
-    for _ in range(substeps):
-        k1 = pose_derivative(x, nu)
-        k2 = pose_derivative(x + 0.5 * h * k1, nu)
-        k3 = pose_derivative(x + 0.5 * h * k2, nu)
-        k4 = pose_derivative(x + h * k3, nu)
-        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    flat, flat_nu = x.reshape(-1, 6), nus.reshape(-1, 6)
+    for i in range(len(flat)):
+        y = flat[i].tolist()
+        n = flat_nu[i].tolist()
+        for _ in range(substeps):
+            k1 = eq5_rates(y, n)
+            k2 = eq5_rates([a + 0.5 * h * b for a, b in zip(y, k1, strict=True)], n)
+            k3 = eq5_rates([a + 0.5 * h * b for a, b in zip(y, k2, strict=True)], n)
+            k4 = eq5_rates([a + h * b for a, b in zip(y, k3, strict=True)], n)
+            y = [
+                a + h / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
+                for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4, strict=True)
+            ]
+        flat[i] = y
     x[..., 3:] = wrap_angle(x[..., 3:])
     return x
+
+
+def body_velocity(pose: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    """Eq. 4 inverted: body velocity ``ν`` (N, 6) from poses and ``η̇`` (N, 6), with ``S⁻¹ = Sᵀ`` and
+    the closed-form ``C⁻¹ = [[1, 0, -sθ], [0, cφ, sφcθ], [0, -sφ, cφcθ]]``.
+
+    Scalar math per fish: a school has a handful of fish, and this runs every control step.
+    """
+    out = np.empty((len(pose), 6))
+    for i, ((_, _, _, phi, theta, psi), (dx, dy, dz, dphi, dtheta, dpsi)) in enumerate(
+        zip(np.asarray(pose).tolist(), np.asarray(rates).tolist(), strict=True)
+    ):
+        sf, cf = math.sin(phi), math.cos(phi)
+        st, ct = math.sin(theta), math.cos(theta)
+        sp, cp = math.sin(psi), math.cos(psi)
+        out[i] = (
+            cp * ct * dx + sp * ct * dy - st * dz,
+            (cp * st * sf - sp * cf) * dx + (sp * st * sf + cp * cf) * dy + ct * sf * dz,
+            (cp * st * cf + sp * sf) * dx + (sp * st * cf - cp * sf) * dy + ct * cf * dz,
+            dphi - st * dpsi,
+            cf * dtheta + sf * ct * dpsi,
+            -sf * dtheta + cf * ct * dpsi,
+        )
+    return out
 
 
 def rotation_to_euler(R: np.ndarray) -> np.ndarray:

@@ -12,12 +12,16 @@ from __future__ import annotations
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported; forkserver workers inherit it
+# Mesa's software rasteriser (llvmpipe, the CPU fallback) renders a 64×64 frame faster in the calling
+# thread than with worker threads, which also steal the Python thread's core on small machines:
+# measured 1.4× more raw render steps/s here (scripts/benchmark_env.py). No effect on GPU drivers.
+os.environ.setdefault("LP_NUM_THREADS", "0")
 
 import mujoco
 import numpy as np
 
 from fishbot.sim import scene as sc
-from fishbot.sim.kinematics import pose_derivative, rates_C, rotation_S, wrap_angle
+from fishbot.sim.kinematics import body_velocity, wrap_angle
 
 OWNER_SEABED = -2
 OWNER_GATE = -1
@@ -71,13 +75,13 @@ class FishPhysics:
         self.set_poses(poses)
         mujoco.mj_forward(self.model, self.data)
 
-    def set_poses(self, poses: np.ndarray, body_vel: np.ndarray | None = None) -> None:
-        """Write fish poses (N, 6) into qpos and, for the kinematic mode, their velocities (N, 6)."""
+    def set_poses(self, poses: np.ndarray, rates: np.ndarray | None = None) -> None:
+        """Write fish poses ``η`` (N, 6) into qpos and their rates ``η̇`` (N, 6) into qvel (0 if None).
+
+        The fish's joints are the pose coordinates themselves (``fishbot.sim.scene``), so this is a copy.
+        """
         self.data.qpos[self._qpos_idx] = poses
-        if body_vel is None:
-            self.data.qvel[self._qvel_idx] = 0.0
-        else:
-            self.data.qvel[self._qvel_idx] = pose_derivative(poses, body_vel)  # Eq. 4
+        self.data.qvel[self._qvel_idx] = 0.0 if rates is None else rates
 
     def positions(self) -> np.ndarray:
         """Fish body-origin positions (N, 3), world frame."""
@@ -95,11 +99,7 @@ class FishPhysics:
 
     def body_velocities(self) -> np.ndarray:
         """Body-frame velocities (N, 6) ``[u, v, w, p, q, r]`` (the paper's ν): Eq. 4 inverted."""
-        pose = self.data.qpos[self._qpos_idx]
-        rates = self.data.qvel[self._qvel_idx]
-        lin = np.einsum("nji,nj->ni", rotation_S(pose[:, 3:]), rates[:, :3])
-        ang = np.linalg.solve(rates_C(pose[:, 3:]), rates[:, 3:, None])[:, :, 0]
-        return np.concatenate([lin, ang], axis=1)
+        return body_velocity(self.data.qpos[self._qpos_idx], self.data.qvel[self._qvel_idx])
 
     def is_finite(self) -> bool:
         """False once the simulation state holds a NaN or inf (a diverged simulation)."""

@@ -259,3 +259,14 @@ def test_leaving_the_arena_ends_the_episode():
         if term or trunc:
             break
     assert term and info["termination"] in ("out_of_arena", "track_end")
+
+
+def test_single_fish_info_matches_school_arrays():
+    env = FishGatesEnv(task="short")
+    env.reset(seed=0)
+    for _ in range(35):
+        _, _, _, _, info = env.step(np.array([1.0, 0.0, 0.0, 0.0], np.float32))
+    arrays = env.school.info()
+    assert set(info) >= set(arrays)
+    for key, value in arrays.items():
+        np.testing.assert_array_equal(np.asarray(info[key]), value[0])

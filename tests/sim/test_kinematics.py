@@ -106,3 +106,16 @@ def test_euler_to_quat_matches_rotation():
     mat = np.zeros(9)
     mujoco.mju_quat2Mat(mat, k.euler_to_quat(att))
     np.testing.assert_allclose(mat.reshape(3, 3), k.rotation_S(att), atol=1e-12)
+
+
+def test_eq5_expansion_equals_matrix_form_and_inverse():
+    rng = np.random.default_rng(2)
+    pose = rng.uniform([-5, -5, 0, -1, -1.4, -3], [5, 5, 5, 1, 1.4, 3], size=(40, 6))
+    nu = rng.uniform(-2, 2, size=(40, 6))
+    rates = k.pose_derivative(pose, nu)
+    np.testing.assert_allclose([k.eq5_rates(p, n) for p, n in zip(pose, nu, strict=True)], rates, atol=1e-12)
+    np.testing.assert_allclose(k.body_velocity(pose, rates), nu, atol=1e-10)
+    with pytest.raises(k.KinematicSingularityError):
+        k.eq5_rates([0, 0, 0, 0, math.pi / 2, 0], np.zeros(6))
+    with pytest.raises(ValueError, match="same shape"):
+        k.integrate(np.zeros((2, 6)), np.zeros(6), dt=0.1)

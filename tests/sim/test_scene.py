@@ -92,7 +92,9 @@ def test_body_velocity_accessor_matches_mujoco(physics):
     poses = physics.poses()
     poses[:, 3:] = rng.uniform([-0.3, -0.3, -3], [0.3, 0.3, 3], size=(3, 3))
     nu = rng.uniform(-1, 1, size=(3, 6))
-    physics.set_poses(poses, nu)
+    from fishbot.sim.kinematics import pose_derivative
+
+    physics.set_poses(poses, pose_derivative(poses, nu))
     mujoco.mj_forward(physics.model, physics.data)
     np.testing.assert_allclose(physics.poses(), poses, atol=1e-12)
     np.testing.assert_allclose(physics.body_velocities(), nu, atol=1e-10)
