@@ -6,11 +6,14 @@ commanded axis that removes the servos' steady-state error against drag. Roll an
 held at zero rate; the keel and the pitch/roll righting springs restore the attitude
 (self-stabilisation, see ``fishbot.sim.scene``).
 
-Measured step response (``tests/sim/test_controller.py`` checks it; ``dt`` = 0.1 s, surge 0 → 1 m/s):
-rise time (10-90 %) ≈ 0.2 s, overshoot < 5 %, steady-state error < 1 % after 3 s.
+The step responses are measured by :func:`step_response` (``python scripts/step_response.py`` prints
+them, ``tests/sim/test_controller.py`` bounds them): rise times (10-90 %) of 0.2-0.3 s for the linear
+axes and under 0.1 s for yaw, overshoot under 1 %, no steady-state error.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -57,3 +60,50 @@ class MotionController:
         targets = np.zeros((command.shape[0], 6))
         targets[:, COMMANDED_AXES] = command + self.integral
         return targets
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """A measured step response of one axis (times in s, ratios of the commanded value)."""
+
+    rise_start: float
+    """Time to 10 % of the command."""
+    rise_time: float
+    """10 % → 90 % time."""
+    overshoot: float
+    """Peak above the command, as a fraction of it."""
+    final_error: float
+    """|final / command - 1| at the end of the run."""
+
+
+def step_response(command: tuple[float, float, float, float], seconds: float = 6.0) -> StepResponse:
+    """Step the dynamic fish from rest to ``command`` [u, v, w, r] and measure its only non-zero axis.
+
+    Runs the real scene (``short`` track, one fish) at 10 Hz control / 100 Hz physics, sampling the
+    body velocity at every physics step.
+    """
+    from fishbot.sim import scene as sc
+    from fishbot.sim.physics import FishPhysics
+    from fishbot.tracks import TRACKS, build_track
+
+    nonzero = [i for i, c in enumerate(command) if c != 0]
+    if len(nonzero) != 1:
+        raise ValueError(f"command must have exactly one non-zero component, got {command}")
+    axis = COMMANDED_AXES[nonzero[0]]
+    target = command[nonzero[0]]
+    track = build_track(TRACKS["short"])
+    physics = FishPhysics(sc.build_mjcf(track, 1, sc.SceneConfig()), 1, (64, 64), (240, 320))
+    physics.reset(sc.fish_start_poses(track, 1))
+    ctrl = MotionController(1, 0.1)
+    cmd = np.array([command], dtype=np.float64)
+    trace = []
+    for _ in range(round(seconds / 0.1)):
+        physics.set_servo_targets(ctrl.servo_targets(cmd, physics.body_velocities()))
+        for _ in range(10):
+            physics.step(1)
+            trace.append(physics.body_velocities()[0, axis])
+    physics.close()
+    y = np.array(trace) / target
+    t = np.arange(1, len(y) + 1) * physics.model.opt.timestep
+    t10, t90 = t[np.argmax(y >= 0.1)], t[np.argmax(y >= 0.9)]
+    return StepResponse(float(t10), float(t90 - t10), float(max(y.max() - 1.0, 0.0)), float(abs(y[-1] - 1.0)))
