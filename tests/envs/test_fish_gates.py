@@ -162,7 +162,8 @@ def test_vector_env_batches_and_freezes_finished_fish():
     assert obs["agent_pos"].shape == (3, 8) and obs["gate_pose"].shape == (3, 4)
     assert vec.call("_max_episode_steps") == (vec._max_episode_steps,) * 3
     assert vec.call("task") == ("short",) * 3
-    assert len(vec.call("render")) == 3 or vec.render_mode is None
+    frames = FishSchoolVectorEnv(n_fish=3, task="short", render_mode="rgb_array").call("render")
+    assert len(frames) == 3 and all(f.shape == (240, 320, 3) and f.dtype == np.uint8 for f in frames)
     act = np.zeros((3, 4), np.float32)
     act[:, 0] = 1.0
     act[2, 0] = 0.0  # fish 2 stays put

@@ -46,7 +46,5 @@ def test_lerobot_eval_partial_gate_fraction(tmp_path):
     """A too-short time limit: the metric is the real fraction, not a constant."""
     info = run_eval(tmp_path, "--env.episode_length=45", "--eval.n_episodes=1", "--eval.batch_size=1")
     overall = info["overall"]
-    assert overall["avg_sum_reward"] == pytest.approx(1 / 3) or overall["avg_sum_reward"] == pytest.approx(
-        2 / 3
-    )
+    assert overall["avg_sum_reward"] == pytest.approx(1 / 3)  # 4.5 s: gate 0 (3 m) only
     assert overall["pc_success"] == 0.0
