@@ -36,3 +36,34 @@ KEY_ACTION = "action"
 ENV_KEY_IMAGE = "pixels/fpv"
 ENV_KEY_STATE = "agent_pos"
 ENV_KEY_GATE_POSE = "gate_pose"
+KEY_GATE_POSE_VALID = "observation.gate_pose_valid"
+"""1.0 where ``observation.gate_pose`` is a real label, 0.0 on frames recorded without labels."""
+KEY_REWARD = "next.reward"
+KEY_DONE = "next.done"
+
+
+def dataset_features(
+    fpv_height: int = 64, fpv_width: int = 64, image_dtype: str = "video"
+) -> dict[str, dict]:
+    """The LeRobot feature schema of every fishbot dataset (the recorder writes exactly this).
+
+    Args:
+        fpv_height: FPV image height (pixels).
+        fpv_width: FPV image width (pixels).
+        image_dtype: ``"video"`` (encoded mp4) or ``"image"`` (lossless PNG inside the parquet).
+    """
+    if image_dtype not in ("video", "image"):
+        raise ValueError(f"image_dtype must be 'video' or 'image', got {image_dtype!r}")
+    return {
+        KEY_IMAGE: {
+            "dtype": image_dtype,
+            "shape": (fpv_height, fpv_width, 3),
+            "names": ["height", "width", "channels"],
+        },
+        KEY_STATE: {"dtype": "float32", "shape": (len(STATE_NAMES),), "names": list(STATE_NAMES)},
+        KEY_GATE_POSE: {"dtype": "float32", "shape": (len(GATE_POSE_NAMES),), "names": list(GATE_POSE_NAMES)},
+        KEY_GATE_POSE_VALID: {"dtype": "float32", "shape": (1,), "names": ["labelled"]},
+        KEY_ACTION: {"dtype": "float32", "shape": (len(ACTION_NAMES),), "names": list(ACTION_NAMES)},
+        KEY_REWARD: {"dtype": "float32", "shape": (1,), "names": None},
+        KEY_DONE: {"dtype": "bool", "shape": (1,), "names": None},
+    }

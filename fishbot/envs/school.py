@@ -148,8 +148,7 @@ class FishSchool:
         )
         m = self.physics.model
         self._hull_geoms = np.array([m.geom(f"{sc.fish_body(i)}_hull").id for i in range(self.n_fish)])
-        self._gate_geoms = np.array([j for j in range(m.ngeom) if m.geom(j).name.startswith("gate")])
-        self._base_gate_rgba = m.geom_rgba[self._gate_geoms].copy()
+        self._gate_mat = m.material("gate_mat").id
         self._sun = m.light("sun").id
         self.max_episode_steps = max_episode_steps or math.ceil(
             (path_length(self.track) / MIN_MEAN_SPEED + 20.0) / control_dt
@@ -213,10 +212,8 @@ class FishSchool:
         m.vis.rgba.haze[:3] = np.minimum(water + 0.15, 1.0)
         m.vis.map.fogend = fog_end
         m.light_diffuse[self._sun] = light
-        rgba = self._base_gate_rgba.copy()
-        rgba[:, :3] = np.clip(rgba[:, :3] + jitter, 0, 1)
-        m.geom_rgba[self._gate_geoms] = rgba
-        m.mat_rgba[m.material("gate_mat").id, :3] = np.clip(self.scene_config.gate_rgb + jitter, 0, 1)
+        # The gates take their colour from their material (geom rgba must stay MuJoCo's default).
+        m.mat_rgba[self._gate_mat, :3] = np.clip(np.asarray(self.scene_config.gate_rgb) + jitter, 0, 1)
         d_xy = rng.uniform(-r.start_xy, r.start_xy, size=(self.n_fish, 2))
         d_yaw = rng.uniform(-r.start_yaw, r.start_yaw, size=self.n_fish)
         start = start.copy()

@@ -271,3 +271,14 @@ def test_single_fish_info_matches_school_arrays():
     assert set(info) >= set(arrays)
     for key, value in arrays.items():
         np.testing.assert_array_equal(np.asarray(info[key]), value[0])
+
+
+def test_randomised_gates_stay_red():
+    """Appearance randomisation jitters the gate colour but keeps the frames red in the FPV."""
+    for seed in range(5):
+        env = FishGatesEnv(task="short", randomize=True)
+        obs, info = env.reset(seed=seed)
+        img = obs["pixels"]["fpv"].astype(int)
+        red = (img[..., 0] - np.maximum(img[..., 1], img[..., 2])) > 50
+        assert red.sum() > 20, (seed, info["randomization"])
+        env.close()

@@ -1,0 +1,93 @@
+"""``fishbot-record``: the privileged expert's rollouts as a LeRobot v3 dataset.
+
+    fishbot-record --recipe=smoke --root=outputs/datasets/smoke      # a recipe from datasets/
+    fishbot-record --tracks='[straight,circle]' --scenes_per_track=2 --n_fish=3 --repo_id=me/fish
+    fishbot-record --help                                             # every field, documented
+
+``--recipe=<name or path>`` loads ``datasets/<name>/recipe.yaml``; flags given next to it override it.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import draccus
+
+from fishbot.logs import quiet_third_party_logs
+from fishbot.recording.configuration import RecordConfig
+
+DATASETS_DIR = Path(__file__).resolve().parents[2] / "datasets"
+
+
+def recipe_path(recipe: str) -> Path:
+    """The recipe file of a name (``datasets/<name>/recipe.yaml``) or a path."""
+    p = Path(recipe)
+    for candidate in (
+        p,
+        p / "recipe.yaml",
+        DATASETS_DIR / recipe / "recipe.yaml",
+        Path("datasets") / recipe / "recipe.yaml",
+    ):
+        if candidate.is_file():
+            return candidate
+    known = (
+        sorted(d.name for d in DATASETS_DIR.iterdir() if (d / "recipe.yaml").is_file())
+        if DATASETS_DIR.is_dir()
+        else []
+    )
+    raise ValueError(f"no recipe {recipe!r}: expected datasets/<name>/recipe.yaml; known recipes: {known}")
+
+
+def parse_args(argv: list[str]) -> RecordConfig:
+    """Parse the CLI (``--recipe`` becomes draccus's ``--config_path``)."""
+    args, recipe = [], None
+    it = iter(argv)
+    for a in it:
+        if a.startswith("--recipe="):
+            recipe = a.split("=", 1)[1]
+        elif a == "--recipe":
+            recipe = next(it, None)
+        else:
+            args.append(a)
+    if recipe:
+        args = [f"--config_path={recipe_path(recipe)}", *args]
+    return draccus.parse(RecordConfig, args=args)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit code."""
+    quiet_third_party_logs()
+    from fishbot.recording.hub import HubUnreachableError, push
+    from fishbot.recording.recorder import RecordingInterrupted, record
+
+    try:
+        config = parse_args(sys.argv[1:] if argv is None else argv)
+        result = record(config)
+    except ValueError as e:
+        print(f"fishbot-record: error: {e}", file=sys.stderr)
+        return 2
+    except RecordingInterrupted as e:
+        r = e.result
+        print(
+            f"fishbot-record: interrupted; the {r.episodes} finished episodes ({r.frames} frames) are "
+            f"readable in {r.root}; re-run the same command with --resume=true to finish",
+            file=sys.stderr,
+        )
+        return 130
+    print(
+        f"recorded {result.episodes} episodes, {result.frames} frames in {result.seconds:.1f} s "
+        f"({result.frames / max(result.seconds, 1e-9):.0f} frames/s) -> {result.root}"
+    )
+    if config.push_to_hub:
+        try:
+            push(result.root, config.repo_id, private=config.private)
+        except HubUnreachableError as e:
+            print(f"fishbot-record: error: {e}", file=sys.stderr)
+            return 1
+        print(f"pushed to https://huggingface.co/datasets/{config.repo_id}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

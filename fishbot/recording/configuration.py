@@ -1,0 +1,170 @@
+"""``RecordConfig``: what ``fishbot-record`` records (a recipe file in ``datasets/`` is one of these)."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from fishbot.envs.school import MOTION_MODES
+from fishbot.tracks import TRACKS
+
+
+@dataclass
+class RandomTracksConfig:
+    """Seeded random tracks (``fishbot.tracks.random_track_spec``); one new track per scene."""
+
+    scenes: int = 0
+    """How many scenes (one random track each) to record."""
+    n_gates: int = 10
+    """Gates per random track."""
+    spacing: float = 8.0
+    """Gate spacing along the path (m)."""
+    curvature: float = 0.06
+    """Std of the heading change per metre (rad/m)."""
+    height_noise: float = 0.6
+    """Half-range of the gates' z noise (m)."""
+    yaw_noise: float = 0.2
+    """Half-range of the gates' yaw noise (rad)."""
+
+
+@dataclass
+class DomainRandomizationConfig:
+    """Appearance and start randomisation, drawn per scene (the values are stored per episode)."""
+
+    enable: bool = True
+    """Randomise at all (off: the scene's default look and start)."""
+    water_rgb_low: tuple[float, float, float] = (0.0, 0.15, 0.2)
+    """Lower corner of the water (fog) colour box."""
+    water_rgb_high: tuple[float, float, float] = (0.15, 0.45, 0.5)
+    """Upper corner of the water (fog) colour box."""
+    fog_end: tuple[float, float] = (14.0, 40.0)
+    """Range of the opaque-fog distance (m)."""
+    light: tuple[float, float] = (0.3, 0.8)
+    """Range of the sun's diffuse intensity."""
+    gate_rgb_jitter: float = 0.12
+    """Max per-channel jitter of the gate colour."""
+    gate_width: tuple[float, float] | None = None
+    """Range of the gate opening width (m), drawn per scene; None keeps each track's own."""
+    gate_height: tuple[float, float] | None = None
+    """Range of the gate opening height (m), drawn per scene; None keeps each track's own."""
+
+
+@dataclass
+class RecordConfig:
+    """Record the privileged expert as a LeRobot v3 dataset.
+
+    A *scene* is one reset of a track with ``n_fish`` fish; every fish's trajectory is its own
+    episode. The scene list is a pure function of this config (``fishbot.recording.plan``), so the
+    same config always records the same dataset.
+    """
+
+    repo_id: str = "fishbot/expert_demo"
+    """Dataset id (``<user>/<name>``); also the Hub repo for ``push_to_hub``."""
+    root: str | None = None
+    """Local dataset folder; default ``outputs/datasets/<repo_id>``. Must not exist unless ``resume``."""
+    recipe: str | None = None
+    """A recipe in ``datasets/`` (name or path of its ``recipe.yaml``); its fields are the defaults and
+    any other flag given here overrides them."""
+    tracks: list[str] = field(default_factory=lambda: ["noisy_s_curve"])
+    """Named tracks (fishbot.tracks.TRACKS) to record."""
+    scenes_per_track: int = 1
+    """Scenes recorded on each named track."""
+    random_tracks: RandomTracksConfig = field(default_factory=RandomTracksConfig)
+    """Scenes on seeded random tracks."""
+    n_fish: int = 1
+    """Fish per scene (each one an episode)."""
+    motion_mode: str = "kinematic"
+    """``kinematic`` (paper's Eq. 1-5) or ``dynamic`` (MuJoCo rigid body)."""
+    fpv_width: int = 64
+    """FPV image width (pixels)."""
+    fpv_height: int = 64
+    """FPV image height (pixels)."""
+    image_dtype: str = "video"
+    """``video`` (h264 mp4, decoded with pyav) or ``image`` (lossless PNG in the parquet files)."""
+    vcodec: str = "h264"
+    """Video codec: ``h264`` or ``libsvtav1`` work on CPU-only machines (``auto`` does not)."""
+    randomization: DomainRandomizationConfig = field(default_factory=DomainRandomizationConfig)
+    """Domain randomisation."""
+    dart_noise: tuple[float, float, float, float] = (0.15, 0.05, 0.05, 0.15)
+    """Std of the Gaussian noise on the *executed* [u, v, w, r]; the dataset stores the expert's clean
+    command (DART), so the data covers recovery from small mistakes."""
+    unlabelled_fraction: float = 0.0
+    """Fraction of scenes recorded without gate labels (``observation.gate_pose_valid`` = 0)."""
+    max_steps: int | None = None
+    """Cap on the steps of a scene (default: the env's time limit)."""
+    seed: int = 0
+    """Seed of the whole plan (track seeds, scene seeds, labels, gate sizes)."""
+    workers: int = 2
+    """Parallel worker processes, each writing finished scenes as small datasets that are merged with
+    LeRobot's ``aggregate_datasets``."""
+    resume: bool = False
+    """Continue an interrupted (or shorter) recording in ``root``: finished scenes are kept."""
+    keep_parts: bool = True
+    """Keep the per-scene datasets next to ``root`` (``<root>.parts``) so the recording can be resumed
+    or extended later."""
+    push_to_hub: bool = False
+    """Upload with ``LeRobotDataset.push_to_hub`` (with a dataset card) after recording."""
+    private: bool = False
+    """Create the Hub repo as private."""
+
+    def resolved_root(self) -> Path:
+        """The dataset root (default under ``outputs/datasets``)."""
+        return Path(self.root) if self.root else Path("outputs/datasets") / self.repo_id
+
+    def validate(self) -> None:
+        """Raise ValueError, naming the field and its allowed values, before any work starts."""
+        unknown = [t for t in self.tracks if t not in TRACKS]
+        if unknown:
+            raise ValueError(f"unknown track(s) {unknown} in --tracks; choose from {sorted(TRACKS)}")
+        for name in ("scenes_per_track", "random_tracks.scenes"):
+            value = self.scenes_per_track if name == "scenes_per_track" else self.random_tracks.scenes
+            if not isinstance(value, int) or value < 0:
+                raise ValueError(f"--{name} must be an integer >= 0, got {value!r}")
+        if self.n_scenes() == 0:
+            raise ValueError(
+                "nothing to record: give --tracks with --scenes_per_track >= 1 or --random_tracks.scenes >= 1"
+            )
+        if not isinstance(self.n_fish, int) or self.n_fish < 1:
+            raise ValueError(f"--n_fish must be an integer >= 1, got {self.n_fish!r}")
+        if self.motion_mode not in MOTION_MODES:
+            raise ValueError(f"--motion_mode must be one of {MOTION_MODES}, got {self.motion_mode!r}")
+        if self.image_dtype not in ("video", "image"):
+            raise ValueError(f"--image_dtype must be 'video' or 'image', got {self.image_dtype!r}")
+        if self.vcodec not in ("h264", "libsvtav1", "hevc"):
+            raise ValueError(
+                f"--vcodec must be h264, libsvtav1 or hevc on this CPU machine, got {self.vcodec!r}"
+            )
+        if not 0.0 <= self.unlabelled_fraction <= 1.0:
+            raise ValueError(f"--unlabelled_fraction must be in [0, 1], got {self.unlabelled_fraction!r}")
+        if any(not (math.isfinite(s) and s >= 0) for s in self.dart_noise):
+            raise ValueError(f"--dart_noise must be 4 finite numbers >= 0, got {self.dart_noise!r}")
+        if not isinstance(self.workers, int) or self.workers < 1:
+            raise ValueError(f"--workers must be an integer >= 1, got {self.workers!r}")
+        if self.max_steps is not None and self.max_steps < 1:
+            raise ValueError(f"--max_steps must be >= 1, got {self.max_steps!r}")
+        if "/" not in self.repo_id:
+            raise ValueError(f"--repo_id must look like '<user>/<name>', got {self.repo_id!r}")
+        root = self.resolved_root()
+        if root.exists() and not self.resume:
+            raise ValueError(
+                f"--root {root} already exists; pass --resume=true to continue that recording, "
+                "or choose another --root"
+            )
+        parent = root.parent
+        while not parent.exists():
+            parent = parent.parent
+        try:  # a real write probe: permission bits say nothing for root or on special filesystems
+            if not parent.is_dir():
+                raise NotADirectoryError(f"{parent} is a file")
+            fd, probe = tempfile.mkstemp(dir=parent)
+            os.close(fd)
+            os.unlink(probe)
+        except OSError as e:
+            raise ValueError(f"--root {root} is not writable ({e}); choose a writable folder") from None
+
+    def n_scenes(self) -> int:
+        """Total scenes in the plan."""
+        return len(self.tracks) * self.scenes_per_track + self.random_tracks.scenes

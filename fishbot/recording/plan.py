@@ -1,0 +1,78 @@
+"""The scene plan: a recording config expanded, deterministically, into concrete scenes."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from fishbot.envs.school import Randomization
+from fishbot.recording.configuration import RecordConfig
+from fishbot.tracks import TRACKS, GateSize, TrackSpec, random_track_spec, with_gate_size
+
+
+@dataclass(frozen=True)
+class Scene:
+    """One reset of one track with ``n_fish`` fish: everything needed to reproduce it."""
+
+    index: int
+    """Position in the plan (scenes are merged in this order)."""
+    track: TrackSpec
+    """The track, gate size included."""
+    seed: int
+    """Env reset seed (start pose and appearance draws)."""
+    expert_seed: int
+    """Seed of the executed-action noise."""
+    labelled: bool
+    """Whether this scene's frames carry gate labels."""
+
+    @property
+    def name(self) -> str:
+        """Folder name of the scene's part dataset."""
+        return f"scene-{self.index:05d}"
+
+
+def make_plan(config: RecordConfig) -> list[Scene]:
+    """All scenes of ``config``, in order; the same config always gives the same plan."""
+    rng = np.random.default_rng(config.seed)
+    dr = config.randomization
+    specs: list[TrackSpec] = [TRACKS[name] for name in config.tracks for _ in range(config.scenes_per_track)]
+    rt = config.random_tracks
+    for _ in range(rt.scenes):
+        specs.append(
+            random_track_spec(
+                seed=int(rng.integers(2**31)),
+                n_gates=rt.n_gates,
+                spacing=rt.spacing,
+                curvature=rt.curvature,
+                height_noise=rt.height_noise,
+                yaw_noise=rt.yaw_noise,
+            )
+        )
+    scenes = []
+    for index, spec in enumerate(specs):
+        seed, expert_seed = (int(s) for s in rng.integers(2**31, size=2))
+        labelled = bool(rng.random() >= config.unlabelled_fraction)
+        width, height = spec.gate.width, spec.gate.height
+        if dr.enable and dr.gate_width is not None:
+            width = float(rng.uniform(*dr.gate_width))
+        if dr.enable and dr.gate_height is not None:
+            height = float(rng.uniform(*dr.gate_height))
+        if (width, height) != (spec.gate.width, spec.gate.height):
+            spec = with_gate_size(spec, GateSize(width=width, height=height, bar=spec.gate.bar))
+        scenes.append(Scene(index, spec, seed, expert_seed, labelled))
+    return scenes
+
+
+def env_randomization(config: RecordConfig) -> Randomization:
+    """The env's randomisation ranges from the recording config."""
+    dr = config.randomization
+    return dataclasses.replace(
+        Randomization(),
+        water_rgb_low=tuple(dr.water_rgb_low),
+        water_rgb_high=tuple(dr.water_rgb_high),
+        fog_end=tuple(dr.fog_end),
+        light=tuple(dr.light),
+        gate_rgb_jitter=dr.gate_rgb_jitter,
+    )

@@ -1,0 +1,251 @@
+"""The recorder end to end: real LeRobot datasets on disk, real subprocesses, real signals."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fishbot import schema
+from fishbot.cli.record import parse_args
+from fishbot.recording import recorder as rec
+from fishbot.recording.configuration import RecordConfig
+from fishbot.recording.inspect import contact_sheet, episode_video, load_dataset
+from fishbot.recording.plan import make_plan
+
+RECORD = str(Path(sys.executable).with_name("fishbot-record"))
+ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
+
+
+def smoke(root: Path, *extra: str) -> RecordConfig:
+    return parse_args(["--recipe=fishbot_smoke", f"--root={root}", *extra])
+
+
+def read_data(root: Path) -> pd.DataFrame:
+    return pd.concat(pd.read_parquet(p) for p in sorted((root / "data").rglob("*.parquet"))).reset_index(
+        drop=True
+    )
+
+
+@pytest.fixture(scope="module")
+def smoke_dataset(tmp_path_factory):
+    root = tmp_path_factory.mktemp("smoke") / "ds"
+    result = rec.record(smoke(root))
+    return root, result
+
+
+def test_round_trip_features_counts_and_decoding(smoke_dataset):
+    root, result = smoke_dataset
+    ds = load_dataset("fishbot/smoke", root)
+    fb = json.loads((root / "meta" / "fishbot.json").read_text())
+    assert fb["complete"] and len(fb["episodes"]) == 4 == ds.meta.total_episodes == result.episodes
+    assert ds.meta.total_frames == sum(e["frames"] for e in fb["episodes"]) == len(ds) == result.frames
+    expected = schema.dataset_features()
+    for key, feat in expected.items():
+        assert ds.features[key]["dtype"] == feat["dtype"]
+        assert tuple(ds.features[key]["shape"]) == feat["shape"]
+    item = ds[5]
+    assert item[schema.KEY_IMAGE].shape == (3, 64, 64)
+    assert item[schema.KEY_STATE].shape == (8,) and item[schema.KEY_ACTION].shape == (4,)
+    assert item["task"] == "swim through the gates of the short track"
+    assert all(e["gates_passed"] == e["n_gates"] for e in fb["episodes"])  # the expert did its job
+    # Every episode is reproducible from what is stored.
+    for e in fb["episodes"]:
+        assert {"track", "seed", "expert_seed", "fish", "randomization", "labelled", "expert_version"} <= set(
+            e
+        )
+
+
+def test_labels_and_actions_equal_the_expert_side_computation(smoke_dataset):
+    root, _ = smoke_dataset
+    config = smoke(root)
+    data = read_data(root)
+    ds = load_dataset("fishbot/smoke", root)
+    row = 0
+    for scene in make_plan(config):
+        frames, _ = rec.rollout_scene(config, scene)  # the same scene, rolled out again
+        for fish_frames in frames:
+            for k, frame in enumerate(fish_frames):
+                got = data.iloc[row]
+                np.testing.assert_array_equal(got[schema.KEY_ACTION], frame[schema.KEY_ACTION])
+                np.testing.assert_array_equal(got[schema.KEY_GATE_POSE], frame[schema.KEY_GATE_POSE])
+                np.testing.assert_array_equal(got[schema.KEY_STATE], frame[schema.KEY_STATE])
+                if k % 40 == 0 and k + 20 < len(fish_frames):
+                    # The video frame decodes to (nearly, h264 is lossy) this rendered image, and
+                    # much nearer to it than to the image 2 s later.
+                    decoded = ds[row][schema.KEY_IMAGE].numpy().transpose(1, 2, 0)
+                    err = np.abs(decoded - frame[schema.KEY_IMAGE] / 255.0).mean()
+                    other = np.abs(decoded - fish_frames[k + 20][schema.KEY_IMAGE] / 255.0).mean()
+                    assert err < 0.05 and err < 0.6 * other, (err, other)
+                row += 1
+    assert row == len(data)
+
+
+def test_labelled_and_unlabelled_frames(smoke_dataset):
+    root, _ = smoke_dataset
+    data = read_data(root)
+    valid = np.asarray(data[schema.KEY_GATE_POSE_VALID]).reshape(-1)
+    labels = np.stack(data[schema.KEY_GATE_POSE].to_numpy())
+    assert set(np.unique(valid)) == {0.0, 1.0}  # the smoke recipe has one scene of each
+    assert (labels[valid == 0] == 0).all() and (labels[valid == 1][:, 0] > 0).all()
+    stats = json.loads((root / "meta" / "stats.json").read_text())[schema.KEY_GATE_POSE]
+    np.testing.assert_allclose(stats["mean"], labels[valid == 1].mean(axis=0), rtol=1e-5)
+    assert stats["count"] == [int((valid == 1).sum())]
+
+
+def test_same_recipe_same_dataset_images_identical(tmp_path):
+    """With the lossless image dtype: identical frames, actions and labels, 1 worker or 2."""
+    a = rec.record(smoke(tmp_path / "a", "--image_dtype=image"))
+    b = rec.record(smoke(tmp_path / "b", "--image_dtype=image", "--workers=2"))
+    da, db = read_data(a.root), read_data(b.root)
+    assert len(da) == len(db)
+    for key in (schema.KEY_ACTION, schema.KEY_GATE_POSE, schema.KEY_STATE, "episode_index"):
+        np.testing.assert_array_equal(np.stack(da[key].to_numpy()), np.stack(db[key].to_numpy()))
+    assert [x["bytes"] for x in da[schema.KEY_IMAGE]] == [x["bytes"] for x in db[schema.KEY_IMAGE]]
+
+
+def test_speedups_write_identical_files(tmp_path):
+    config = smoke(tmp_path / "x")
+    scene = make_plan(config)[1]
+    (tmp_path / "fast").mkdir()
+    (tmp_path / "slow").mkdir()
+    rec.record_scene(config, scene, tmp_path / "fast")
+    import fishbot.recording.recorder as module
+
+    original = module.fast_episode_writes
+    module.fast_episode_writes = lambda ds: __import__("contextlib").nullcontext()
+    try:
+        rec.record_scene(config, scene, tmp_path / "slow")
+    finally:
+        module.fast_episode_writes = original
+    fast, slow = read_data(tmp_path / "fast" / scene.name), read_data(tmp_path / "slow" / scene.name)
+    pd.testing.assert_frame_equal(fast, slow)
+
+
+def test_inspection_outputs(smoke_dataset, tmp_path):
+    root, _ = smoke_dataset
+    ds = load_dataset("fishbot/smoke", root)
+    sheet = contact_sheet(ds, tmp_path / "sheet.png", n=8)
+    video = episode_video(ds, 1, tmp_path / "ep1.mp4")
+    import av
+    import cv2
+
+    img = cv2.imread(str(sheet))
+    assert img.shape[0] > 256 and img.shape[1] == 4 * 256
+    with av.open(str(video)) as container:
+        n = sum(1 for _ in container.decode(video=0))
+    assert n == int(ds.meta.episodes[1]["length"])
+    assert (root / "README.md").read_text().count("fishbot") > 3
+    assert (root / "meta" / "fishbot_sample.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--tracks=[moon]"], "unknown track"),
+        (["--scenes_per_track=-1"], "scenes_per_track must be an integer >= 0"),
+        (["--n_fish=0"], "n_fish must be an integer >= 1"),
+        (["--unlabelled_fraction=1.5"], "unlabelled_fraction must be in"),
+        (["--root=/proc/fishbot/ds"], "not writable"),
+        (["--root=/etc/hostname/ds"], "not writable"),
+    ],
+)
+def test_bad_arguments_fail_before_any_work(tmp_path, args, message):
+    root_args = [] if any(a.startswith("--root") for a in args) else [f"--root={tmp_path / 'ds'}"]
+    proc = subprocess.run(
+        [RECORD, "--recipe=fishbot_smoke", *root_args, *args],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert message in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "ds").exists() and not (tmp_path / "ds.parts").exists()
+
+
+def test_existing_root_needs_resume(smoke_dataset):
+    root, _ = smoke_dataset
+    with pytest.raises(ValueError, match="already exists; pass --resume=true"):
+        rec.record(smoke(root))
+
+
+def test_unknown_recipe():
+    with pytest.raises(ValueError, match="no recipe 'nope'.*fishbot_smoke"):
+        parse_args(["--recipe=nope"])
+
+
+def _args(root: Path, *extra: str) -> list[str]:
+    return [RECORD, "--recipe=fishbot_smoke", f"--root={root}", "--scenes_per_track=4", "--workers=1", *extra]
+
+
+def _start(root: Path) -> subprocess.Popen:
+    return subprocess.Popen(_args(root), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+
+
+def _wait_for_scene(root: Path, proc: subprocess.Popen, name: str = "scene-00000") -> None:
+    deadline = time.time() + 300
+    while not (rec.parts_dir(root) / name / rec.SCENE_META).exists():
+        assert proc.poll() is None, proc.stderr.read()
+        assert time.time() < deadline
+        time.sleep(0.2)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_interrupted_recording_keeps_episodes_and_resumes(tmp_path, sig):
+    root = tmp_path / "ds"
+    proc = _start(root)
+    _wait_for_scene(root, proc)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=300)
+    finished = sorted(p.name for p in rec.parts_dir(root).glob("scene-?????"))
+    assert finished and len(finished) < 4
+    # Every finished scene is a readable dataset on its own.
+    for name in finished:
+        part = load_dataset("fishbot/smoke", rec.parts_dir(root) / name)
+        assert part.meta.total_episodes == 2 and len(part) > 0
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130 and "--resume=true" in err and "Traceback" not in err
+        merged = load_dataset("fishbot/smoke", root)  # the finished episodes are merged and readable
+        assert merged.meta.total_episodes == 2 * len(finished)
+        assert not json.loads((root / "meta" / "fishbot.json").read_text())["complete"]
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    # Resume to the requested count, without duplicates.
+    done = subprocess.run(_args(root, "--resume=true"), capture_output=True, text=True, env=ENV, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    fb = json.loads((root / "meta" / "fishbot.json").read_text())
+    assert fb["complete"] and len(fb["episodes"]) == 8
+    assert sorted({(e["scene"], e["fish"]) for e in fb["episodes"]}) == [
+        (s, f) for s in range(4) for f in range(2)
+    ]
+    ds = load_dataset("fishbot/smoke", root)
+    assert ds.meta.total_episodes == 8 and len(ds) == sum(e["frames"] for e in fb["episodes"])
+
+
+def test_resume_refuses_another_recipe(smoke_dataset):
+    root, _ = smoke_dataset
+    with pytest.raises(ValueError, match="another recipe"):
+        rec.record(smoke(root, "--resume=true", "--seed=99"))
+
+
+def test_push_to_hub_offline_is_one_clear_sentence(smoke_dataset):
+    root, _ = smoke_dataset
+    proc = subprocess.run(
+        [RECORD, "--recipe=fishbot_smoke", f"--root={root}", "--resume=true", "--push_to_hub=true"],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=300,
+    )
+    assert proc.returncode == 1
+    errors = [line for line in proc.stderr.splitlines() if line.startswith("fishbot-record: error")]
+    assert len(errors) == 1 and "could not push fishbot/smoke" in errors[0] and "HF_HUB_OFFLINE" in errors[0]
+    assert "Traceback" not in proc.stderr
+    assert load_dataset("fishbot/smoke", root).meta.total_episodes == 4  # nothing lost
