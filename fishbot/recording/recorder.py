@@ -21,6 +21,7 @@ import json
 import logging
 import multiprocessing as mp
 import shutil
+import threading
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -182,6 +183,16 @@ def record_scene(config: RecordConfig, scene: Scene, parts: Path) -> dict:
     return meta
 
 
+def _import_lerobot_writers() -> None:
+    import lerobot.datasets.aggregate
+    import lerobot.datasets.lerobot_dataset  # noqa: F401
+
+
+def _init_worker() -> None:
+    quiet_third_party_logs()
+    _import_lerobot_writers()
+
+
 def _worker(args: tuple[RecordConfig, Scene, Path]) -> dict:
     return record_scene(*args)
 
@@ -244,12 +255,16 @@ def record(config: RecordConfig) -> RecordResult:
                 metas[scene.index] = record_scene(config, scene, parts)
                 bar.update()
         else:
+            # While the workers record, this process imports the merge's LeRobot modules (seconds).
+            warm = threading.Thread(target=_import_lerobot_writers, daemon=True)
+            warm.start()
             ctx = mp.get_context("spawn")  # fresh interpreters: no inherited GL context
             args = [(config, s, parts) for s in todo]
-            with ctx.Pool(min(config.workers, len(todo)), initializer=quiet_third_party_logs) as pool:
+            with ctx.Pool(min(config.workers, len(todo)), initializer=_init_worker) as pool:
                 for meta in pool.imap_unordered(_worker, args):
                     metas[meta["scene"]] = meta
                     bar.update()
+            warm.join()
     except KeyboardInterrupt:
         interrupted = True
         logger.warning("interrupted: merging the %d finished scenes", len(metas))
