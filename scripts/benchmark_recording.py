@@ -42,9 +42,17 @@ def env_only(config: RecordConfig) -> tuple[int, float]:
     return frames, time.perf_counter() - t0
 
 
-def steady_state(config: RecordConfig, parts: Path) -> tuple[int, float, float]:
-    """One scene in this process with imports warm: rollout seconds vs LeRobot-writing seconds."""
+def steady_state(config: RecordConfig, parts: Path, speedups: bool = True) -> tuple[int, float, float]:
+    """One scene in this process with imports warm: rollout seconds vs LeRobot-writing seconds
+    (with or without fishbot's two exact speed-ups of LeRobot's episode writer)."""
+    import contextlib
+
     import fishbot.recording.recorder as rec
+
+    parts.mkdir(parents=True, exist_ok=True)
+    fast = rec.fast_episode_writes
+    if not speedups:
+        rec.fast_episode_writes = lambda ds: contextlib.nullcontext()
 
     scene = next(s for s in make_plan(config) if s.track.name == "noisy_s_curve")
     t0 = time.perf_counter()
@@ -58,6 +66,7 @@ def steady_state(config: RecordConfig, parts: Path) -> tuple[int, float, float]:
         write_s = time.perf_counter() - t1
     finally:
         rec.rollout_scene = original
+        rec.fast_episode_writes = fast
     return sum(len(f) for f in frames), rollout_s, write_s
 
 
@@ -72,8 +81,8 @@ def main() -> None:
         config = parse_args([f"--recipe={args.recipe}", f"--root={tmp / 'ds'}", f"--workers={args.workers}"])
         env_frames, env_s = env_only(config)
         result = record(config)
-        (tmp / "steady").mkdir()
         n, rollout_s, write_s = steady_state(config, tmp / "steady")
+        _, _, slow_write_s = steady_state(config, tmp / "steady_plain", speedups=False)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     env_fps, rec_fps = env_frames / env_s, result.frames / result.seconds
@@ -88,6 +97,10 @@ def main() -> None:
     print(
         f"\nsteady state, one scene ({n} frames), one warm process: rollout {per_rollout:.2f} ms/frame, "
         f"LeRobot writing {per_write:.2f} ms/frame -> record/env {rollout_s / (rollout_s + write_s):.2f}"
+    )
+    print(
+        f"without fishbot's LeRobot writer speed-ups: writing {1e3 * slow_write_s / n:.2f} ms/frame "
+        f"-> record/env {rollout_s / (rollout_s + slow_write_s):.2f}"
     )
 
 

@@ -1,8 +1,8 @@
 """Two exact, scoped speed-ups of LeRobot 0.6.1's episode writer for fishbot's 64×64 recordings.
 
-Measured per 64×64 frame on this 2-core machine (``scripts/benchmark_recording.py``), LeRobot's
-``save_episode`` spends ≈0.8 ms in ``embed_images`` (a row-by-row ``datasets.map``) and ≈0.45 ms
-in ``get_task_index`` (a pandas lookup per frame) — together more than the simulator's own step.
+Profiled on 64×64 frames on this 2-core machine, LeRobot's ``save_episode`` spent ≈0.8 ms per frame
+in ``embed_images`` (a row-by-row ``datasets.map``) and ≈0.45 ms in ``get_task_index`` (a pandas
+lookup per frame); ``scripts/benchmark_recording.py`` prints the writing cost with and without them.
 
 * ``embed_images`` only embeds ``datasets.Image`` columns; a dataset whose camera is stored as
   ``video`` has none, so skipping it there returns the identical table.
