@@ -75,6 +75,9 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 130
+    except KeyboardInterrupt:
+        print("fishbot-record: interrupted before any scene finished; nothing written", file=sys.stderr)
+        return 130
     print(
         f"recorded {result.episodes} episodes, {result.frames} frames in {result.seconds:.1f} s "
         f"({result.frames / max(result.seconds, 1e-9):.0f} frames/s) -> {result.root}"

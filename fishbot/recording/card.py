@@ -41,7 +41,7 @@ def card_kwargs(root: Path) -> dict:
     )
     status = "Complete." if fb["complete"] else "**Incomplete** (recording interrupted)."
     description = f"""Privileged-expert rollouts of robotic fish swimming through gate frames, recorded with
-[fishbot](https://github.com/) in MuJoCo ({recipe["motion_mode"]} motion mode, {recipe["n_fish"]} fish per
+fishbot in MuJoCo ({recipe["motion_mode"]} motion mode, {recipe["n_fish"]} fish per
 scene, every fish its own episode). {status}
 
 ![sample frames with their gate labels]({SAMPLE})

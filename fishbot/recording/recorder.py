@@ -64,8 +64,12 @@ def _jsonable(x: Any) -> Any:
 
 def scene_identity(scene: Scene) -> dict:
     """What must match for a finished part to count as this plan's scene (resume safety)."""
-    return {"track": _jsonable(scene.track), "seed": scene.seed, "expert_seed": scene.expert_seed,
-            "labelled": scene.labelled}  # fmt: skip
+    return {
+        "track": _jsonable(scene.track),
+        "seed": scene.seed,
+        "expert_seed": scene.expert_seed,
+        "labelled": scene.labelled,
+    }
 
 
 def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]], dict]:
@@ -276,8 +280,8 @@ def record(config: RecordConfig) -> RecordResult:
     frames = merge(config, done, [metas[s.index] for s in done], root, complete=not interrupted)
     if not config.keep_parts and not interrupted:
         shutil.rmtree(parts)
-    result = RecordResult(root, sum(m["n_fish"] for m in metas.values()), frames, time.perf_counter() - t0,
-                          complete=not interrupted)  # fmt: skip
+    episodes = sum(m["n_fish"] for m in metas.values())
+    result = RecordResult(root, episodes, frames, time.perf_counter() - t0, complete=not interrupted)
     if interrupted:
         raise RecordingInterrupted(result)
     return result

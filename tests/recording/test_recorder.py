@@ -285,4 +285,5 @@ def test_lerobot_train_dataset_factory_loads_it(smoke_dataset, tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = proc.stdout + proc.stderr
     assert "End of training" in out
-    assert (tmp_path / "train" / "checkpoints" / "000002" / "pretrained_model" / "model.safetensors").is_file()
+    checkpoint = tmp_path / "train" / "checkpoints" / "000002" / "pretrained_model"
+    assert (checkpoint / "model.safetensors").is_file()

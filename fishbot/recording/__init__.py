@@ -1,0 +1,1 @@
+"""Recording the privileged expert as LeRobot v3 datasets (``fishbot-record``)."""
