@@ -18,11 +18,12 @@ image_dtype: video
 vcodec: h264
 randomization:
   enable: true
-  water_rgb_low: [0.15, 0.35, 0.1]
-  water_rgb_high: [0.3, 0.5, 0.2]
-  fog_end: [8.0, 14.0]
-  light: [0.15, 0.3]
-  gate_rgb_jitter: 0.12
+  ranges:
+    water_rgb_low: [0.15, 0.35, 0.05]
+    water_rgb_high: [0.3, 0.5, 0.15]
+    fog_end: [8.0, 14.0]
+    light: [0.15, 0.3]
+    gate_rgb_jitter: 0.12
 dart_noise: [0.0, 0.0, 0.0, 0.0]
 unlabelled_fraction: 0.0
 seed: 1000

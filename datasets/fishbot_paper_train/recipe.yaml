@@ -20,11 +20,12 @@ image_dtype: video
 vcodec: h264
 randomization:
   enable: true
-  water_rgb_low: [0.0, 0.15, 0.2]
-  water_rgb_high: [0.15, 0.45, 0.5]
-  fog_end: [14.0, 40.0]
-  light: [0.3, 0.8]
-  gate_rgb_jitter: 0.12
+  ranges:
+    water_rgb_low: [0.0, 0.15, 0.2]
+    water_rgb_high: [0.15, 0.45, 0.5]
+    fog_end: [14.0, 40.0]
+    light: [0.3, 0.8]
+    gate_rgb_jitter: 0.12
   gate_width: [1.4, 2.0]
   gate_height: [1.0, 1.4]
 dart_noise: [0.15, 0.05, 0.05, 0.15]

@@ -8,7 +8,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fishbot.envs.school import MOTION_MODES
+from fishbot.envs.school import MOTION_MODES, Randomization
 from fishbot.tracks import TRACKS
 
 
@@ -36,16 +36,8 @@ class DomainRandomizationConfig:
 
     enable: bool = True
     """Randomise at all (off: the scene's default look and start)."""
-    water_rgb_low: tuple[float, float, float] = (0.0, 0.15, 0.2)
-    """Lower corner of the water (fog) colour box."""
-    water_rgb_high: tuple[float, float, float] = (0.15, 0.45, 0.5)
-    """Upper corner of the water (fog) colour box."""
-    fog_end: tuple[float, float] = (14.0, 40.0)
-    """Range of the opaque-fog distance (m)."""
-    light: tuple[float, float] = (0.3, 0.8)
-    """Range of the sun's diffuse intensity."""
-    gate_rgb_jitter: float = 0.12
-    """Max per-channel jitter of the gate colour."""
+    ranges: Randomization = field(default_factory=Randomization)
+    """The env's ranges: water colour, fog, light, gate colour jitter, start pose."""
     gate_width: tuple[float, float] | None = None
     """Range of the gate opening width (m), drawn per scene; None keeps each track's own."""
     gate_height: tuple[float, float] | None = None

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from fishbot.envs.school import Randomization
 from fishbot.recording.configuration import RecordConfig
 from fishbot.tracks import TRACKS, GateSize, TrackSpec, random_track_spec, with_gate_size
 
@@ -63,16 +61,3 @@ def make_plan(config: RecordConfig) -> list[Scene]:
             spec = with_gate_size(spec, GateSize(width=width, height=height, bar=spec.gate.bar))
         scenes.append(Scene(index, spec, seed, expert_seed, labelled))
     return scenes
-
-
-def env_randomization(config: RecordConfig) -> Randomization:
-    """The env's randomisation ranges from the recording config."""
-    dr = config.randomization
-    return dataclasses.replace(
-        Randomization(),
-        water_rgb_low=tuple(dr.water_rgb_low),
-        water_rgb_high=tuple(dr.water_rgb_high),
-        fog_end=tuple(dr.fog_end),
-        light=tuple(dr.light),
-        gate_rgb_jitter=dr.gate_rgb_jitter,
-    )

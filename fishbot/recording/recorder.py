@@ -36,7 +36,7 @@ from fishbot.expert.gate_expert import EXPERT_VERSION, GateExpert
 from fishbot.logs import quiet_third_party_logs
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.lerobot_speedups import fast_episode_writes
-from fishbot.recording.plan import Scene, env_randomization, make_plan
+from fishbot.recording.plan import Scene, make_plan
 
 logger = logging.getLogger(__name__)
 SCENE_META = "scene.json"
@@ -85,7 +85,7 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
         fpv_height=config.fpv_height,
         observe_gate_pose=True,
         randomize=config.randomization.enable,
-        randomization=env_randomization(config),
+        randomization=config.randomization.ranges,
         max_episode_steps=config.max_steps,
     )
     expert = GateExpert.for_env(

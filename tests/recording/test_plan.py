@@ -1,0 +1,51 @@
+"""Recipes parse, validate and expand into the same scene plan every time."""
+
+from pathlib import Path
+
+import pytest
+
+from fishbot.cli.record import DATASETS_DIR, parse_args
+from fishbot.recording.plan import make_plan
+
+RECIPES = sorted(p.parent.name for p in DATASETS_DIR.glob("*/recipe.yaml"))
+
+
+def test_the_standard_recipes_exist():
+    assert {"fishbot_paper_train", "fishbot_heldout_eval", "fishbot_smoke"} <= set(RECIPES)
+    for name in RECIPES:
+        assert (DATASETS_DIR / name / "README.md").is_file()  # each has its card
+
+
+@pytest.mark.parametrize("name", RECIPES)
+def test_recipe_plan_is_deterministic(name, tmp_path):
+    config = parse_args([f"--recipe={name}", f"--root={tmp_path / 'ds'}"])
+    config.validate()
+    a, b = make_plan(config), make_plan(parse_args([f"--recipe={name}"]))
+    assert a == b and len(a) == config.n_scenes() > 0
+
+
+def test_heldout_is_disjoint_from_training():
+    train = make_plan(parse_args(["--recipe=fishbot_paper_train"]))
+    held = parse_args(["--recipe=fishbot_heldout_eval"])
+    train_tracks = {s.track for s in train}
+    assert not train_tracks & {s.track for s in make_plan(held)}
+    # Its water colour box is disjoint from the training one in at least one channel.
+    tr = parse_args(["--recipe=fishbot_paper_train"]).randomization.ranges
+    hr = held.randomization.ranges
+    channels = zip(hr.water_rgb_low, hr.water_rgb_high, tr.water_rgb_low, tr.water_rgb_high, strict=True)
+    assert any(h_hi < t_lo or h_lo > t_hi for h_lo, h_hi, t_lo, t_hi in channels)
+    assert hr.fog_end[1] <= tr.fog_end[0]  # murkier than any training scene
+
+
+def test_flags_override_the_recipe():
+    config = parse_args(["--recipe=fishbot_smoke", "--n_fish=1", "--randomization.ranges.fog_end=[5,9]"])
+    assert config.n_fish == 1 and config.randomization.ranges.fog_end == (5.0, 9.0)
+    assert config.tracks == ["short"]
+
+
+def test_recipe_by_path(tmp_path):
+    recipe = tmp_path / "mine.yaml"
+    recipe.write_text("repo_id: me/fish\ntracks: [straight]\nscenes_per_track: 3\n")
+    config = parse_args([f"--recipe={recipe}"])
+    assert config.repo_id == "me/fish" and len(make_plan(config)) == 3
+    assert Path(recipe).is_file()
