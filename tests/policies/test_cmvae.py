@@ -1,0 +1,177 @@
+"""The ``cmvae`` policy: architecture, losses, label handling, checkpoints, and the stock CLIs."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from lerobot.configs import FeatureType, PolicyFeature
+
+from fishbot import schema
+from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
+from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy, kl_divergence
+
+ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
+BIN = Path(sys.executable).parent
+
+
+def make_policy(**kwargs) -> CMVAEPolicy:
+    cfg = CMVAEConfig(device="cpu", **kwargs)
+    cfg.input_features = {
+        schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64)),
+        schema.KEY_GATE_POSE: PolicyFeature(FeatureType.STATE, (4,)),
+        schema.KEY_GATE_POSE_VALID: PolicyFeature(FeatureType.STATE, (1,)),
+    }
+    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
+    return CMVAEPolicy(cfg)
+
+
+def batch(n=8, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    return {
+        schema.KEY_IMAGE: torch.rand(n, 3, 64, 64, generator=g),
+        schema.KEY_GATE_POSE: torch.randn(n, 4, generator=g),
+        schema.KEY_GATE_POSE_VALID: torch.ones(n),
+        schema.KEY_ACTION: torch.randn(n, 4, generator=g),
+    }
+
+
+def test_encoder_matches_bonatti_size():
+    p = make_policy()
+    trainable = sum(x.numel() for x in p.encoder.parameters())
+    bn_stats = sum(b.numel() for name, b in p.encoder.named_buffers() if "running" in name)
+    assert trainable + bn_stats == 346_260  # Keras counts BatchNorm's moving mean/variance too
+    assert p.config.n_z == 10 and p.bc_head[0].out_features == 256 and p.bc_head[2].out_features == 16
+
+
+def test_kl_is_a_correct_beta_vae_term():
+    mu, logvar = torch.randn(5, 10), torch.randn(5, 10)
+    ref = torch.distributions.kl_divergence(
+        torch.distributions.Normal(mu, (0.5 * logvar).exp()), torch.distributions.Normal(0.0, 1.0)
+    ).sum(1)
+    torch.testing.assert_close(kl_divergence(mu, logvar), ref)
+    # Its minimum is σ = 1, not σ → 0 (the reference code's bug).
+    logvar = torch.full((1, 10), -3.0, requires_grad=True)
+    opt = torch.optim.SGD([logvar], lr=0.5)
+    for _ in range(200):
+        opt.zero_grad()
+        kl_divergence(torch.zeros(1, 10), logvar).sum().backward()
+        opt.step()
+    assert logvar.abs().max() < 1e-3
+
+
+def test_select_action_never_reads_the_label():
+    p = make_policy().eval()
+    b = batch()
+    a = p.select_action({schema.KEY_IMAGE: b[schema.KEY_IMAGE]})
+    torch.testing.assert_close(a, p.select_action(b), rtol=0, atol=0)
+    b[schema.KEY_GATE_POSE] = torch.randn(8, 4) * 100
+    torch.testing.assert_close(a, p.select_action(b), rtol=0, atol=0)
+
+
+def test_unlabelled_frames_train_only_image_and_kl():
+    p = make_policy().eval()  # eval: z = μ, deterministic
+    b = batch()
+    b[schema.KEY_GATE_POSE_VALID] = torch.tensor([1.0, 1, 1, 1, 0, 0, 0, 0])
+    b2 = {**b, schema.KEY_GATE_POSE: b[schema.KEY_GATE_POSE].clone()}
+    b2[schema.KEY_GATE_POSE][4:] = 1e6  # garbage where unlabelled
+    _, logs = p.forward(b)
+    _, logs2 = p.forward(b2)
+    assert logs["gate_loss"] == pytest.approx(logs2["gate_loss"])
+    half = {k: v[:4] for k, v in b.items()}
+    assert p.forward(half)[1]["gate_loss"] == pytest.approx(logs["gate_loss"], rel=1e-5)
+
+
+def test_stages_and_label_errors():
+    p = make_policy(train_stage="control")
+    trainable = {n.split(".")[0] for n, x in p.named_parameters() if x.requires_grad}
+    assert trainable == {"bc_head"}
+    b = batch()
+    del b[schema.KEY_GATE_POSE]
+    loss, logs = p.forward(b)  # control needs no labels
+    assert set(logs) == {"action_loss"} and loss.requires_grad
+    with pytest.raises(ValueError, match="no 'observation.gate_pose'"):
+        make_policy(train_stage="representation").forward(b)
+    with pytest.raises(ValueError, match="train_stage must be one of"):
+        CMVAEConfig(train_stage="warmup")
+    cfg = CMVAEConfig(device="cpu")
+    cfg.input_features = {schema.KEY_STATE: PolicyFeature(FeatureType.STATE, (8,))}
+    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
+    with pytest.raises(ValueError, match="needs the camera feature 'observation.images.fpv'"):
+        CMVAEPolicy(cfg)
+
+
+@pytest.mark.parametrize("constrained", [False, True])
+def test_overfits_a_tiny_batch(constrained):
+    torch.manual_seed(0)
+    p = make_policy(constrained=constrained, beta=0.01)
+    b = batch(16)
+    opt = torch.optim.Adam(p.get_optim_params(), lr=1e-3)
+    first = None
+    for _ in range(150):
+        loss, _ = p.forward(b)
+        first = first if first is not None else loss.item()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    assert loss.item() < 0.3 * first
+
+
+def test_save_load_round_trip_strict(tmp_path):
+    p = make_policy(constrained=True).eval()
+    p.save_pretrained(tmp_path)
+    q = CMVAEPolicy.from_pretrained(tmp_path, strict=True).eval()
+    b = batch()
+    torch.testing.assert_close(p.select_action(b), q.select_action(b), rtol=0, atol=0)
+    assert json.loads((tmp_path / "config.json").read_text())["type"] == "cmvae"
+
+
+def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path):
+    out = tmp_path / "train"
+    train = [
+        str(BIN / "lerobot-train"),
+        "--policy.type=cmvae",
+        "--policy.device=cpu",
+        "--policy.push_to_hub=false",
+        "--dataset.repo_id=fishbot/smoke",
+        f"--dataset.root={smoke_root}",
+        "--dataset.video_backend=pyav",
+        "--steps=4",
+        "--batch_size=8",
+        "--num_workers=0",
+        "--log_freq=2",
+        "--save_freq=4",
+        "--env.type=fishbot",
+        "--env.task=short",
+        "--env_eval_freq=4",
+        "--eval.n_episodes=1",
+        "--eval.batch_size=1",
+        "--eval.use_async_envs=false",
+        f"--output_dir={out}",
+    ]
+    proc = subprocess.run(train, capture_output=True, text=True, env=ENV, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    log = proc.stdout + proc.stderr
+    assert "recon_loss" in log and "gate_loss" in log and "action_loss" in log and "End of training" in log
+    ckpt = out / "checkpoints" / "last" / "pretrained_model"
+    for n_fish in (1, 3):
+        eval_dir = tmp_path / f"eval{n_fish}"
+        cmd = [
+            str(BIN / "lerobot-eval"),
+            f"--policy.path={ckpt}",
+            "--env.type=fishbot",
+            "--env.task=short",
+            f"--env.n_fish={n_fish}",
+            "--env.episode_length=80",
+            f"--eval.n_episodes={n_fish}",
+            "--eval.batch_size=1",
+            "--eval.use_async_envs=false",
+            f"--output_dir={eval_dir}",
+        ]
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        overall = json.loads((eval_dir / "eval_info.json").read_text())["overall"]
+        assert overall["n_episodes"] == n_fish and 0.0 <= overall["avg_sum_reward"] <= 1.0
