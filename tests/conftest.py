@@ -5,6 +5,7 @@ import os
 import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # two pytest workers on two cores: no oversubscription
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 

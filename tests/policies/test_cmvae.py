@@ -11,22 +11,36 @@ import torch
 from lerobot.configs import FeatureType, PolicyFeature
 
 from fishbot import schema
-from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
-from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy, kl_divergence
+from fishbot.policies.cmvae.configuration_cmvae import BCFullConfig, BCImgConfig, BCRegConfig, CMVAEConfig
+from fishbot.policies.cmvae.modeling_cmvae import (
+    BCFullPolicy,
+    BCImgPolicy,
+    BCRegPolicy,
+    CMVAEPolicy,
+    kl_divergence,
+)
+
+TYPES = {
+    "cmvae": (CMVAEConfig, CMVAEPolicy),
+    "bc_img": (BCImgConfig, BCImgPolicy),
+    "bc_reg": (BCRegConfig, BCRegPolicy),
+    "bc_full": (BCFullConfig, BCFullPolicy),
+}
 
 ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
 BIN = Path(sys.executable).parent
 
 
-def make_policy(**kwargs) -> CMVAEPolicy:
-    cfg = CMVAEConfig(device="cpu", **kwargs)
+def make_policy(policy_type="cmvae", **kwargs) -> CMVAEPolicy:
+    config_cls, policy_cls = TYPES[policy_type]
+    cfg = config_cls(device="cpu", **kwargs)
     cfg.input_features = {
         schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64)),
         schema.KEY_GATE_POSE: PolicyFeature(FeatureType.STATE, (4,)),
         schema.KEY_GATE_POSE_VALID: PolicyFeature(FeatureType.STATE, (1,)),
     }
     cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
-    return CMVAEPolicy(cfg)
+    return policy_cls(cfg)
 
 
 def batch(n=8, seed=0):
@@ -63,8 +77,9 @@ def test_kl_is_a_correct_beta_vae_term():
     assert logvar.abs().max() < 1e-3
 
 
-def test_select_action_never_reads_the_label():
-    p = make_policy().eval()
+@pytest.mark.parametrize("policy_type", sorted(TYPES))
+def test_select_action_never_reads_the_label(policy_type):
+    p = make_policy(policy_type).eval()
     b = batch()
     a = p.select_action({schema.KEY_IMAGE: b[schema.KEY_IMAGE]})
     torch.testing.assert_close(a, p.select_action(b), rtol=0, atol=0)
@@ -104,14 +119,18 @@ def test_stages_and_label_errors():
         CMVAEPolicy(cfg)
 
 
-@pytest.mark.parametrize("constrained", [False, True])
-def test_overfits_a_tiny_batch(constrained):
+@pytest.mark.parametrize(
+    ("policy_type", "kwargs"),
+    [("cmvae", {}), ("cmvae", {"constrained": True}), ("bc_img", {}), ("bc_reg", {}), ("bc_full", {})],
+)
+def test_overfits_a_tiny_batch(policy_type, kwargs):
     torch.manual_seed(0)
-    p = make_policy(constrained=constrained, beta=0.01)
-    b = batch(16)
+    torch.set_num_threads(1)  # two test workers share two cores
+    p = make_policy(policy_type, beta=0.01, **kwargs)
+    b = batch(8)
     opt = torch.optim.Adam(p.get_optim_params(), lr=1e-3)
     first = None
-    for _ in range(150):
+    for _ in range(100):
         loss, _ = p.forward(b)
         first = first if first is not None else loss.item()
         opt.zero_grad()
@@ -120,13 +139,64 @@ def test_overfits_a_tiny_batch(constrained):
     assert loss.item() < 0.3 * first
 
 
-def test_save_load_round_trip_strict(tmp_path):
-    p = make_policy(constrained=True).eval()
+@pytest.mark.parametrize("policy_type", sorted(TYPES))
+def test_save_load_round_trip_strict(tmp_path, policy_type):
+    p = make_policy(policy_type, constrained=policy_type == "cmvae").eval()
     p.save_pretrained(tmp_path)
-    q = CMVAEPolicy.from_pretrained(tmp_path, strict=True).eval()
+    q = TYPES[policy_type][1].from_pretrained(tmp_path, strict=True).eval()
     b = batch()
     torch.testing.assert_close(p.select_action(b), q.select_action(b), rtol=0, atol=0)
-    assert json.loads((tmp_path / "config.json").read_text())["type"] == "cmvae"
+    assert json.loads((tmp_path / "config.json").read_text())["type"] == policy_type
+    if policy_type != "cmvae":  # a checkpoint of another type is refused
+        with pytest.raises(ValueError, match=f"got a '{policy_type}' config"):
+            CMVAEPolicy.from_pretrained(tmp_path, strict=True)
+
+
+def test_checkpoint_of_another_shape_is_refused(tmp_path):
+    make_policy(n_z=12).save_pretrained(tmp_path)
+    cfg = json.loads((tmp_path / "config.json").read_text())
+    cfg["n_z"] = 10  # the config says 10, the weights are for 12
+    (tmp_path / "config.json").write_text(json.dumps(cfg))
+    with pytest.raises(RuntimeError, match="size mismatch"):
+        CMVAEPolicy.from_pretrained(tmp_path, strict=True)
+
+
+def test_baseline_structures_and_labels():
+    assert not hasattr(make_policy("bc_img"), "gate_decoder")
+    b = batch()
+    del b[schema.KEY_GATE_POSE]
+    _, logs = make_policy("bc_img").forward(b)  # an image-only VAE needs no labels
+    assert {"recon_loss", "kl", "action_loss"} == set(logs)
+    _, logs = make_policy("bc_full").forward(b)
+    assert set(logs) == {"action_loss"}
+    with pytest.raises(ValueError, match="no 'observation.gate_pose'"):
+        make_policy("bc_reg").forward(b)
+    reg = make_policy("bc_reg", train_stage="control")
+    assert {n.split(".")[0] for n, x in reg.named_parameters() if x.requires_grad} == {"bc_head"}
+
+
+@pytest.mark.parametrize("policy_type", ["bc_img", "bc_reg", "bc_full"])
+def test_lerobot_train_baselines(smoke_root, tmp_path, policy_type):
+    cmd = [
+        str(BIN / "lerobot-train"),
+        f"--policy.type={policy_type}",
+        "--policy.device=cpu",
+        "--policy.push_to_hub=false",
+        "--dataset.repo_id=fishbot/smoke",
+        f"--dataset.root={smoke_root}",
+        "--dataset.video_backend=pyav",
+        "--steps=2",
+        "--batch_size=4",
+        "--num_workers=0",
+        "--log_freq=1",
+        "--save_freq=2",
+        "--env_eval_freq=0",
+        f"--output_dir={tmp_path / 'train'}",
+    ]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    config = tmp_path / "train" / "checkpoints" / "last" / "pretrained_model" / "config.json"
+    assert json.loads(config.read_text())["type"] == policy_type
 
 
 def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path):

@@ -8,6 +8,7 @@ decoder; a behaviour-cloning head maps the latent mean to the velocity command [
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim.optimizers import AdamConfig
@@ -21,6 +22,9 @@ TRAIN_STAGES = ("representation", "control", "joint")
 @dataclass
 class CMVAEConfig(PreTrainedConfig):
     """Cross-modal VAE + behaviour cloning (see the module docstring)."""
+
+    variant: ClassVar[str] = "cmvae"
+    """Which of the paper's four strategies this type is (fixed per registered type)."""
 
     n_z: int = 10
     """Latent size (Bonatti: 10)."""
@@ -60,9 +64,14 @@ class CMVAEConfig(PreTrainedConfig):
             raise ValueError(f"policy.n_z must be >= {4 if self.constrained else 1}, got {self.n_z}")
 
     @property
+    def has_gate_decoder(self) -> bool:
+        """The model predicts the gate pose (cmvae, bc_reg)."""
+        return self.variant in ("cmvae", "bc_reg") and self.gate_weight > 0
+
+    @property
     def needs_gate_labels(self) -> bool:
         """The current stage trains the gate decoder."""
-        return self.train_stage in ("representation", "joint") and self.gate_weight > 0
+        return self.train_stage in ("representation", "joint") and self.has_gate_decoder
 
     @property
     def observation_delta_indices(self) -> None:
@@ -90,3 +99,31 @@ class CMVAEConfig(PreTrainedConfig):
             )
         # The label flag is read raw in forward(); it must not be mean/std-normalised.
         self.input_features.pop(schema.KEY_GATE_POSE_VALID, None)
+
+
+@PreTrainedConfig.register_subclass("bc_img")
+@dataclass
+class BCImgConfig(CMVAEConfig):
+    """The paper's BC_img: an image-only VAE (no gate decoder), behaviour cloning on its latent."""
+
+    variant: ClassVar[str] = "bc_img"
+
+
+@PreTrainedConfig.register_subclass("bc_reg")
+@dataclass
+class BCRegConfig(CMVAEConfig):
+    """The paper's BC_reg: the same encoder trunk regresses the gate pose (no latent sampling, no image
+    decoder); behaviour cloning on the predicted pose."""
+
+    variant: ClassVar[str] = "bc_reg"
+
+
+@PreTrainedConfig.register_subclass("bc_full")
+@dataclass
+class BCFullConfig(CMVAEConfig):
+    """The paper's BC_full: the encoder trunk maps the image straight to the velocity command, trained
+    end to end on the behaviour-cloning loss (no explicit latent, no stages)."""
+
+    variant: ClassVar[str] = "bc_full"
+    train_stage: str = "control"
+    """Ignored: bc_full always trains end to end on the action loss."""

@@ -22,7 +22,7 @@ from lerobot.policies.pretrained import PreTrainedPolicy
 from torch import Tensor, nn
 
 from fishbot import schema
-from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
+from fishbot.policies.cmvae.configuration_cmvae import BCFullConfig, BCImgConfig, BCRegConfig, CMVAEConfig
 
 
 class ResBlock(nn.Module):
@@ -41,9 +41,12 @@ class ResBlock(nn.Module):
 
 
 class DroNetEncoder(nn.Module):
-    """64×64×3 in [-1, 1] → (μ, log σ²), each (B, n_z)."""
+    """64×64×3 in [-1, 1] → (μ, log σ²), each (B, n_z); with ``out`` set, a plain regressor whose
+    first ``n_z`` outputs are returned as μ (bc_reg: the pose, bc_full: the action)."""
 
-    def __init__(self, n_z: int, channels: tuple[int, int, int], image_hw: tuple[int, int]):
+    def __init__(
+        self, n_z: int, channels: tuple[int, int, int], image_hw: tuple[int, int], out: int | None = None
+    ):
         super().__init__()
         c1, c2, c3 = channels
         self.stem = nn.Sequential(nn.Conv2d(3, c1, 5, stride=2, padding=2), nn.MaxPool2d(2))
@@ -57,7 +60,7 @@ class DroNetEncoder(nn.Module):
             nn.ReLU(),
             nn.Linear(64, 32),
             nn.ReLU(),
-            nn.Linear(32, 2 * n_z),
+            nn.Linear(32, 2 * n_z if out is None else out),
         )
         self.n_z = n_z
 
@@ -123,32 +126,59 @@ def kl_divergence(mu: Tensor, logvar: Tensor) -> Tensor:
 
 
 class CMVAEPolicy(PreTrainedPolicy):
-    """Cross-modal VAE with a behaviour-cloning head (the paper's BC_unc; BC_con when constrained)."""
+    """Cross-modal VAE with a behaviour-cloning head (the paper's BC_unc; BC_con when constrained).
+
+    The baselines share this class's code through their config's ``variant``: ``bc_img`` drops the
+    gate decoder, ``bc_reg`` regresses the pose deterministically and clones on it, ``bc_full`` maps
+    the image straight to the action.
+    """
 
     config_class = CMVAEConfig
     name = "cmvae"
 
     def __init__(self, config: CMVAEConfig, **kwargs: Any):
+        if type(config) is not self.config_class:
+            raise ValueError(
+                f"{type(self).__name__} got a '{config.type}' config; load that checkpoint with its own "
+                f"policy class (or let --policy.path pick it), not as '{self.name}'"
+            )
         super().__init__(config)
         config.validate_features()
         self.config = config
         h, w = config.input_features[schema.KEY_IMAGE].shape[1:]
         action_dim = config.output_features[schema.KEY_ACTION].shape[0]
-        self.encoder = DroNetEncoder(config.n_z, tuple(config.encoder_channels), (h, w))
-        self.image_decoder = ImageDecoder(config.n_z, (h, w))
-        self.gate_decoder = GateDecoder(config.n_z, config.constrained)
-        self.bc_head = mlp([config.n_z, *config.bc_hidden, action_dim])
+        channels = tuple(config.encoder_channels)
+        variant = config.variant
+        if variant == "bc_full":  # end to end: the encoder's last layer is the action
+            self.encoder = DroNetEncoder(action_dim, channels, (h, w), out=action_dim)
+        elif variant == "bc_reg":  # deterministic pose regressor, BC on the pose
+            self.encoder = DroNetEncoder(4, channels, (h, w), out=4)
+            self.bc_head = mlp([4, *config.bc_hidden, action_dim])
+        else:  # cmvae, bc_img: a VAE
+            self.encoder = DroNetEncoder(config.n_z, channels, (h, w))
+            self.image_decoder = ImageDecoder(config.n_z, (h, w))
+            if config.has_gate_decoder:
+                self.gate_decoder = GateDecoder(config.n_z, config.constrained)
+            self.bc_head = mlp([config.n_z, *config.bc_hidden, action_dim])
         self._apply_stage()
 
+    @property
+    def _representation(self) -> list[nn.Module]:
+        return [
+            m for m in (getattr(self, n, None) for n in ("encoder", "image_decoder", "gate_decoder")) if m
+        ]
+
     def _apply_stage(self) -> None:
+        if self.config.variant == "bc_full":
+            return  # one stage: everything trains on the action loss
         frozen = self.config.train_stage == "control"
-        for module in (self.encoder, self.image_decoder, self.gate_decoder):
+        for module in self._representation:
             module.requires_grad_(not frozen)
         self.bc_head.requires_grad_(self.config.train_stage != "representation")
 
     def train(self, mode: bool = True) -> CMVAEPolicy:
         super().train(mode)
-        if self.config.train_stage == "control":
+        if self.config.train_stage == "control" and self.config.variant != "bc_full":
             self.encoder.eval()  # frozen: keep BatchNorm statistics fixed too
         return self
 
@@ -165,7 +195,7 @@ class CMVAEPolicy(PreTrainedPolicy):
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
         mu, _ = self.encoder(self._image(batch))
-        return self.bc_head(mu)
+        return mu if self.config.variant == "bc_full" else self.bc_head(mu)
 
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
         return self.select_action(batch)[:, None]
@@ -173,11 +203,19 @@ class CMVAEPolicy(PreTrainedPolicy):
     def forward(self, batch: dict[str, Tensor], **kwargs: Any) -> tuple[Tensor, dict[str, float]]:
         cfg = self.config
         x = self._image(batch)
+        if cfg.variant == "bc_full":
+            action_loss = F.mse_loss(self.encoder(x)[0], batch[schema.KEY_ACTION])
+            return action_loss, {"action_loss": action_loss.item()}
         logs: dict[str, float] = {}
         loss = x.new_zeros(())
         if cfg.train_stage == "control":
             with torch.no_grad():
                 mu, _ = self.encoder(x)
+        elif cfg.variant == "bc_reg":
+            mu, _ = self.encoder(x)
+            gate_loss = self._masked_mse(mu, batch)
+            loss = loss + cfg.gate_weight * gate_loss
+            logs["gate_loss"] = gate_loss.item()
         else:
             mu, logvar = self.encoder(x)
             z = mu + torch.randn_like(mu) * torch.exp(0.5 * logvar) if self.training else mu
@@ -186,26 +224,47 @@ class CMVAEPolicy(PreTrainedPolicy):
             loss = loss + cfg.image_weight * recon + cfg.beta * kl
             logs.update(recon_loss=recon.item(), kl=kl.item())
             if cfg.needs_gate_labels:
-                gate_loss = self._gate_loss(z, batch)
+                gate_loss = self._masked_mse(self.gate_decoder(z), batch)
                 loss = loss + cfg.gate_weight * gate_loss
                 logs["gate_loss"] = gate_loss.item()
         if cfg.train_stage != "representation":
+            # The head learns on the latent mean (or predicted pose); joint mode lets its gradient shape it.
             action_loss = F.mse_loss(self.bc_head(mu), batch[schema.KEY_ACTION])
             loss = loss + cfg.action_weight * action_loss
             logs["action_loss"] = action_loss.item()
         return loss, logs
 
-    def _gate_loss(self, z: Tensor, batch: dict[str, Tensor]) -> Tensor:
+    def _masked_mse(self, pred: Tensor, batch: dict[str, Tensor]) -> Tensor:
+        """Gate-pose MSE over labelled frames only."""
         if schema.KEY_GATE_POSE not in batch:
             raise ValueError(
                 f"train_stage={self.config.train_stage!r} trains the gate decoder but the batch has no "
                 f"'{schema.KEY_GATE_POSE}'; record labelled data or use --policy.train_stage=control"
             )
-        per_frame = F.mse_loss(self.gate_decoder(z), batch[schema.KEY_GATE_POSE], reduction="none").mean(
-            dim=1
-        )
+        per_frame = F.mse_loss(pred, batch[schema.KEY_GATE_POSE], reduction="none").mean(dim=1)
         valid = batch.get(schema.KEY_GATE_POSE_VALID)
         if valid is None:
             return per_frame.mean()
         w = valid.reshape(-1).to(per_frame.dtype)
         return (per_frame * w).sum() / w.sum().clamp_min(1.0)  # unlabelled frames contribute nothing
+
+
+class BCImgPolicy(CMVAEPolicy):
+    """The paper's BC_img (``--policy.type=bc_img``)."""
+
+    config_class = BCImgConfig
+    name = "bc_img"
+
+
+class BCRegPolicy(CMVAEPolicy):
+    """The paper's BC_reg (``--policy.type=bc_reg``)."""
+
+    config_class = BCRegConfig
+    name = "bc_reg"
+
+
+class BCFullPolicy(CMVAEPolicy):
+    """The paper's BC_full (``--policy.type=bc_full``)."""
+
+    config_class = BCFullConfig
+    name = "bc_full"
