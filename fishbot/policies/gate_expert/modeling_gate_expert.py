@@ -10,7 +10,7 @@ import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 
 from fishbot import schema
-from fishbot.expert.gate_expert import ExpertParams, GateExpert, steering_law
+from fishbot.expert.gate_expert import ExpertParams, steering_law
 from fishbot.policies.gate_expert.configuration_gate_expert import GateExpertConfig
 
 
@@ -57,6 +57,3 @@ class GateExpertPolicy(PreTrainedPolicy):
 
     def forward(self, batch: dict[str, torch.Tensor], **kwargs: Any) -> tuple[torch.Tensor, dict]:
         raise NotImplementedError("gate_expert is scripted; it has nothing to train")
-
-
-__all__ = ["GateExpert", "GateExpertPolicy"]

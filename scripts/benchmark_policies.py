@@ -1,0 +1,70 @@
+"""Parameter counts of every fishbot policy type and ``select_action`` latency for a 3-fish batch on CPU.
+
+Usage: ``python scripts/benchmark_policies.py [--repeats 500]``. The latency goal is <= 2 ms per call
+(one control step of a 3-fish school); measured with torch's default threads and with 1 thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+from lerobot.configs import FeatureType, PolicyFeature
+
+from fishbot import schema
+from fishbot.policies.cmvae.configuration_cmvae import BCFullConfig, BCImgConfig, BCRegConfig, CMVAEConfig
+from fishbot.policies.cmvae.modeling_cmvae import BCFullPolicy, BCImgPolicy, BCRegPolicy, CMVAEPolicy
+
+TYPES = {
+    "cmvae": (CMVAEConfig, CMVAEPolicy),
+    "bc_img": (BCImgConfig, BCImgPolicy),
+    "bc_reg": (BCRegConfig, BCRegPolicy),
+    "bc_full": (BCFullConfig, BCFullPolicy),
+}
+
+
+def build(policy_type: str) -> CMVAEPolicy:
+    config_cls, policy_cls = TYPES[policy_type]
+    cfg = config_cls(device="cpu")
+    cfg.input_features = {schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64))}
+    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
+    return policy_cls(cfg).eval()
+
+
+def latency_ms(policy: CMVAEPolicy, repeats: int) -> float:
+    batch = {schema.KEY_IMAGE: torch.rand(3, 3, 64, 64)}
+    with torch.inference_mode():
+        for _ in range(20):
+            policy.select_action(batch)
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            policy.select_action(batch)
+    return 1e3 * (time.perf_counter() - t0) / repeats
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=500)
+    args = parser.parse_args()
+    default_threads = torch.get_num_threads()
+    print(
+        "| type | parameters | of which used by select_action | select_action, 3 fish (ms) | 1 thread (ms) |"
+    )
+    print("|---|---:|---:|---:|---:|")
+    for name in TYPES:
+        policy = build(name)
+        total = sum(p.numel() for p in policy.parameters())
+        acting = sum(
+            p.numel() for m in (policy.encoder, getattr(policy, "bc_head", None)) if m for p in m.parameters()
+        )
+        torch.set_num_threads(default_threads)
+        ms = latency_ms(policy, args.repeats)
+        torch.set_num_threads(1)
+        ms1 = latency_ms(policy, args.repeats)
+        print(f"| {name} | {total:,} | {acting:,} | {ms:.2f} | {ms1:.2f} |")
+    print(f"\n(torch {torch.__version__}, {default_threads} default threads; goal <= 2 ms)")
+
+
+if __name__ == "__main__":
+    main()
