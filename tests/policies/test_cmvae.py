@@ -245,3 +245,16 @@ def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path):
         assert proc.returncode == 0, proc.stderr[-3000:]
         overall = json.loads((eval_dir / "eval_info.json").read_text())["overall"]
         assert overall["n_episodes"] == n_fish and 0.0 <= overall["avg_sum_reward"] <= 1.0
+
+
+def test_two_stage_recipe_script(smoke_root, tmp_path):
+    """scripts/train_policy.py: representation stage, then the control stage from its checkpoint."""
+    script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
+    cmd = [sys.executable, str(script), "--policy_type=cmvae", f"--dataset_root={smoke_root}"]
+    cmd += ["--representation_steps=2", "--control_steps=2", "--batch_size=4", f"--output_dir={tmp_path}"]
+    cmd += ["--", "--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "num_learnable_params=6996" in proc.stdout + proc.stderr  # stage 2 trains the head only
+    config = json.loads((tmp_path / "control/checkpoints/last/pretrained_model/config.json").read_text())
+    assert config["train_stage"] == "control" and config["pretrained_path"].endswith("pretrained_model")

@@ -1,0 +1,94 @@
+"""One command, both stages: train a fishbot policy type with the stock ``lerobot-train``.
+
+    python scripts/train_policy.py --policy_type=cmvae --dataset_root=outputs/datasets/fishbot/paper_train
+
+Stage 1 (``--policy.train_stage=representation``) trains the VAE / regressor losses; stage 2 starts
+from stage 1's checkpoint (``--policy.path``) with ``--policy.train_stage=control``: the encoder and
+decoders are frozen and only the behaviour-cloning head trains on the expert's actions. ``bc_full``
+has one end-to-end stage. Extra arguments after ``--`` go to both ``lerobot-train`` calls.
+
+Fine-tuning replaces a checkpoint's normalisation stats with the new dataset's (LEROBOT_NOTES §5.4);
+for these policies that cannot unsettle the frozen encoder: images are not normalised with dataset
+stats at all ([0, 1] → [-1, 1] inside the model), and the action stats the head is trained against are
+the ones of the dataset it is trained on.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+
+def lerobot_train(args: list[str]) -> None:
+    exe = str(Path(sys.executable).with_name("lerobot-train"))
+    print("+ lerobot-train " + " ".join(args), flush=True)
+    subprocess.run(
+        [exe, *args], check=True, env={**os.environ, "HF_HUB_OFFLINE": os.environ.get("HF_HUB_OFFLINE", "1")}
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    extra: list[str] = []
+    if "--" in argv:
+        i = argv.index("--")
+        argv, extra = argv[:i], argv[i + 1 :]
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--policy_type", required=True, choices=["cmvae", "bc_img", "bc_reg", "bc_full"])
+    p.add_argument("--dataset_root", required=True, help="a recorded fishbot dataset")
+    p.add_argument("--repo_id", default=None, help="dataset id (default: the one stored in the dataset)")
+    p.add_argument("--representation_steps", type=int, default=20000)
+    p.add_argument("--control_steps", type=int, default=5000)
+    p.add_argument("--batch_size", type=int, default=64)
+    p.add_argument("--output_dir", default=None, help="default outputs/train/<policy_type>")
+    a = p.parse_args(argv)
+    root = Path(a.dataset_root)
+    if not (root / "meta" / "info.json").is_file():
+        p.error(f"--dataset_root {root} is not a LeRobot dataset (no meta/info.json)")
+    repo_id = a.repo_id
+    if repo_id is None:
+        import json
+
+        repo_id = json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"]
+    out = Path(a.output_dir or f"outputs/train/{a.policy_type}")
+    common = [
+        f"--dataset.repo_id={repo_id}",
+        f"--dataset.root={root}",
+        "--dataset.video_backend=pyav",
+        "--policy.push_to_hub=false",
+        f"--batch_size={a.batch_size}",
+        *extra,
+    ]
+    if a.policy_type == "bc_full":
+        lerobot_train(
+            [f"--policy.type={a.policy_type}", f"--steps={a.control_steps}", f"--output_dir={out}", *common]
+        )
+        print(f"checkpoint: {out / 'checkpoints' / 'last' / 'pretrained_model'}")
+        return
+    stage1, stage2 = out / "representation", out / "control"
+    lerobot_train(
+        [
+            f"--policy.type={a.policy_type}",
+            "--policy.train_stage=representation",
+            f"--steps={a.representation_steps}",
+            f"--output_dir={stage1}",
+            *common,
+        ]
+    )
+    lerobot_train(
+        [
+            f"--policy.path={stage1 / 'checkpoints' / 'last' / 'pretrained_model'}",
+            "--policy.train_stage=control",
+            f"--steps={a.control_steps}",
+            f"--output_dir={stage2}",
+            *common,
+        ]
+    )
+    print(f"checkpoint: {stage2 / 'checkpoints' / 'last' / 'pretrained_model'}")
+
+
+if __name__ == "__main__":
+    main()
