@@ -258,3 +258,17 @@ def test_two_stage_recipe_script(smoke_root, tmp_path):
     assert "num_learnable_params=6996" in proc.stdout + proc.stderr  # stage 2 trains the head only
     config = json.loads((tmp_path / "control/checkpoints/last/pretrained_model/config.json").read_text())
     assert config["train_stage"] == "control" and config["pretrained_path"].endswith("pretrained_model")
+
+
+@pytest.mark.parametrize("policy_type", sorted(TYPES))
+def test_regression_artifacts(policy_type):
+    """Fixed seed → the committed losses and actions (regenerate: scripts/regenerate_policy_artifacts.py)."""
+    from safetensors.torch import load_file
+
+    from fishbot.policies.cmvae.reference import reference_outputs
+
+    expected = load_file(Path(__file__).parent / "artifacts" / f"{policy_type}.safetensors")
+    got = reference_outputs(policy_type)
+    assert set(got) == set(expected)
+    for key, value in expected.items():
+        torch.testing.assert_close(got[key], value, rtol=1e-4, atol=1e-5)
