@@ -272,3 +272,29 @@ def test_regression_artifacts(policy_type):
     assert set(got) == set(expected)
     for key, value in expected.items():
         torch.testing.assert_close(got[key], value, rtol=1e-4, atol=1e-5)
+
+
+def test_two_process_data_parallel_training(smoke_root, tmp_path):
+    """The documented scale-out command (torchrun + the stock lerobot-train), with 2 CPU processes."""
+    cmd = [
+        str(BIN / "torchrun"),
+        "--nproc-per-node=2",
+        str(BIN / "lerobot-train"),
+        "--policy.type=cmvae",
+        "--policy.device=cpu",
+        "--policy.push_to_hub=false",
+        "--dataset.repo_id=fishbot/smoke",
+        f"--dataset.root={smoke_root}",
+        "--dataset.video_backend=pyav",
+        "--steps=2",
+        "--batch_size=4",
+        "--num_workers=0",
+        "--save_freq=2",
+        "--env_eval_freq=0",
+        f"--output_dir={tmp_path / 'ddp'}",
+    ]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Effective batch size: 4 x 2 = 8" in proc.stdout + proc.stderr
+    state = json.loads((tmp_path / "ddp/checkpoints/last/training_state/training_step.json").read_text())
+    assert state["num_processes"] == 2 and state["step"] == 2
