@@ -10,26 +10,10 @@ import argparse
 import time
 
 import torch
-from lerobot.configs import FeatureType, PolicyFeature
 
 from fishbot import schema
-from fishbot.policies.cmvae.configuration_cmvae import BCFullConfig, BCImgConfig, BCRegConfig, CMVAEConfig
-from fishbot.policies.cmvae.modeling_cmvae import BCFullPolicy, BCImgPolicy, BCRegPolicy, CMVAEPolicy
-
-TYPES = {
-    "cmvae": (CMVAEConfig, CMVAEPolicy),
-    "bc_img": (BCImgConfig, BCImgPolicy),
-    "bc_reg": (BCRegConfig, BCRegPolicy),
-    "bc_full": (BCFullConfig, BCFullPolicy),
-}
-
-
-def build(policy_type: str) -> CMVAEPolicy:
-    config_cls, policy_cls = TYPES[policy_type]
-    cfg = config_cls(device="cpu")
-    cfg.input_features = {schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64))}
-    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
-    return policy_cls(cfg).eval()
+from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy
+from fishbot.policies.cmvae.reference import POLICY_TYPES, build_policy
 
 
 def latency_ms(policy: CMVAEPolicy, repeats: int) -> float:
@@ -52,8 +36,8 @@ def main() -> None:
         "| type | parameters | of which used by select_action | select_action, 3 fish (ms) | 1 thread (ms) |"
     )
     print("|---|---:|---:|---:|---:|")
-    for name in TYPES:
-        policy = build(name)
+    for name in POLICY_TYPES:
+        policy = build_policy(name, labels=False).eval()
         total = sum(p.numel() for p in policy.parameters())
         acting = sum(
             p.numel() for m in (policy.encoder, getattr(policy, "bc_head", None)) if m for p in m.parameters()

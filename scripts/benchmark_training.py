@@ -27,12 +27,10 @@ import torch
 
 
 def plain_loop(root: Path, repo_id: str, batch_size: int, steps: int) -> float:
-    from lerobot.configs import FeatureType, PolicyFeature
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from fishbot import schema
-    from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
-    from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy
+    from fishbot.policies.cmvae.reference import build_policy
 
     ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
     n = min(len(ds), batch_size * 8)
@@ -48,13 +46,7 @@ def plain_loop(root: Path, repo_id: str, batch_size: int, steps: int) -> float:
         schema.KEY_GATE_POSE_VALID: torch.stack([it[schema.KEY_GATE_POSE_VALID] for it in items]),
         schema.KEY_ACTION: (torch.stack([it[schema.KEY_ACTION] for it in items]) - lo) / (hi - lo) * 2 - 1,
     }
-    cfg = CMVAEConfig(device="cpu")
-    cfg.input_features = {
-        schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64)),
-        schema.KEY_GATE_POSE: PolicyFeature(FeatureType.STATE, (4,)),
-    }
-    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
-    policy = CMVAEPolicy(cfg).train()
+    policy = build_policy("cmvae").train()
     opt = torch.optim.Adam(policy.get_optim_params(), lr=1e-3)
     g = torch.Generator().manual_seed(0)
     t0 = None

@@ -1,6 +1,9 @@
 """Test-wide settings (headless EGL rendering, an offline Hugging Face Hub) and shared fixtures."""
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -18,3 +21,56 @@ def smoke_root(tmp_path_factory):
     root = tmp_path_factory.mktemp("smoke_shared") / "ds"
     record(parse_args(["--recipe=fishbot_smoke", f"--root={root}"]))
     return root
+
+
+class LeRobotCLI:
+    """The stock LeRobot CLIs as subprocesses (offline, CPU, toy size); every call must succeed."""
+
+    def __init__(self) -> None:
+        self.env = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
+        self.bin = Path(sys.executable).parent
+
+    def run(self, exe: str, *args: str, launcher: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+        """Run ``exe`` (e.g. ``lerobot-eval``); returns the finished process (stdout + stderr in ``.log``)."""
+        cmd = [
+            *(str(self.bin / part) if i == 0 else part for i, part in enumerate(launcher)),
+            str(self.bin / exe),
+        ]
+        proc = subprocess.run([*cmd, *args], capture_output=True, text=True, env=self.env, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        proc.log = proc.stdout + proc.stderr
+        return proc
+
+    def train(
+        self,
+        root: Path,
+        out: Path,
+        *args: str,
+        steps: int = 2,
+        batch_size: int = 4,
+        launcher: tuple[str, ...] = (),
+    ) -> subprocess.CompletedProcess:
+        """``lerobot-train`` on the smoke dataset (``fishbot/smoke``) at ``root``, saving at the end."""
+        return self.run(
+            "lerobot-train",
+            "--policy.device=cpu",
+            "--policy.push_to_hub=false",
+            "--dataset.repo_id=fishbot/smoke",
+            f"--dataset.root={root}",
+            "--dataset.video_backend=pyav",
+            f"--steps={steps}",
+            f"--batch_size={batch_size}",
+            "--num_workers=0",
+            "--log_freq=1",
+            f"--save_freq={steps}",
+            "--env_eval_freq=0",
+            f"--output_dir={out}",
+            *args,
+            launcher=launcher,
+        )
+
+
+@pytest.fixture(scope="session")
+def lerobot() -> LeRobotCLI:
+    """The stock LeRobot CLIs (see :class:`LeRobotCLI`)."""
+    return LeRobotCLI()

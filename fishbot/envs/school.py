@@ -62,13 +62,6 @@ def path_length(track: Track) -> float:
     return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
 
 
-def lane_offsets(n_fish: int, gate: GateSize) -> np.ndarray:
-    """Lateral lane of each fish inside the opening (m): up to three lanes, then rows behind."""
-    lanes = min(n_fish, 3)
-    spacing = min(0.45, gate.width * 0.28) if lanes > 1 else 0.0
-    return np.array([((i % lanes) - (lanes - 1) / 2) * spacing for i in range(n_fish)])
-
-
 class FishSchool:
     """N fish swimming one track in one shared MuJoCo simulation.
 
@@ -136,10 +129,9 @@ class FishSchool:
                 "timestep": control_dt / substeps,
             }
         )
-        self.lanes = lane_offsets(self.n_fish, spec.gate)
-        self.default_start = self._start_poses()
-        xml = sc.build_mjcf(self.track, self.n_fish, self.scene_config, self.default_start)
-        self.mjcf = xml
+        self.lanes = sc.lane_offsets(self.n_fish, spec.gate)
+        self.default_start = sc.fish_start_poses(self.track, self.n_fish)
+        xml = sc.build_mjcf(self.track, self.n_fish, self.scene_config)
         self.physics = FishPhysics(
             xml,
             self.n_fish,
@@ -160,18 +152,6 @@ class FishSchool:
         self._reset_state()
 
     # --- episode ----------------------------------------------------------------------------------
-    def _start_poses(self) -> np.ndarray:
-        t = self.track
-        yaw = t.start_yaw
-        fwd = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-        left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
-        lanes = min(self.n_fish, 3)
-        poses = np.zeros((self.n_fish, 6))
-        for i in range(self.n_fish):
-            poses[i, :3] = t.start_pos + left * self.lanes[i] - fwd * 1.2 * (i // lanes)
-            poses[i, 5] = yaw
-        return poses
-
     def _reset_state(self) -> None:
         n = self.n_fish
         self.steps = 0

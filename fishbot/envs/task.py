@@ -97,6 +97,15 @@ def gate_pose_label(
     return np.stack([r, theta, psi, phi_rel], axis=1).astype(np.float32)
 
 
+def gate_point_from_label(label: np.ndarray) -> np.ndarray:
+    """Inverse of the label's position part: the gate centre (…, 3) in the body frame from
+    ``[r, θ, ψ, …]`` (…, ≥3)."""
+    r, theta, psi = label[..., 0], label[..., 1], label[..., 2]
+    return np.stack(
+        [r * np.sin(psi) * np.cos(theta), r * np.sin(psi) * np.sin(theta), r * np.cos(psi)], axis=-1
+    )
+
+
 @dataclass
 class TaskParams:
     """Episode rules (documented in the env's docstring)."""

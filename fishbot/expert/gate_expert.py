@@ -73,6 +73,12 @@ def steering_law(d: np.ndarray, beta: np.ndarray, p: ExpertParams) -> np.ndarray
     return np.stack([u_cmd, v_cmd, p.heave_gain * d[:, 2], p.yaw_gain * heading_err], axis=1)
 
 
+def rate_limit(cmd: np.ndarray, previous: np.ndarray, max_delta: tuple[float, ...]) -> np.ndarray:
+    """``cmd`` moved at most ``max_delta`` per component away from ``previous``, within the action bounds."""
+    step = np.asarray(max_delta)
+    return np.clip(previous + np.clip(cmd - previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH)
+
+
 class GateExpert:
     """Vectorised privileged expert for ``n_fish`` fish on ``track``.
 
@@ -129,12 +135,8 @@ class GateExpert:
 
     def smooth(self, cmd: np.ndarray) -> np.ndarray:
         """Rate-limit ``cmd`` against the previous command and clip it to the action bounds."""
-        step = np.asarray(self.params.max_delta)
-        cmd = np.clip(
-            self.previous + np.clip(cmd - self.previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH
-        )
-        self.previous = cmd
-        return cmd.astype(np.float32)
+        self.previous = rate_limit(cmd, self.previous, self.params.max_delta)
+        return self.previous.astype(np.float32)
 
     def noisy(self, clean: np.ndarray) -> np.ndarray:
         """``clean`` plus the configured Gaussian noise, clipped to the action bounds."""

@@ -13,6 +13,7 @@ import cv2
 import numpy as np
 
 from fishbot import schema
+from fishbot.envs.task import gate_point_from_label
 from fishbot.sim.scene import SceneConfig
 
 SCALE = 4
@@ -37,10 +38,7 @@ def _to_uint8_hwc(image: object) -> np.ndarray:
 
 def project_label(label: np.ndarray, height: int, width: int, fovy_deg: float) -> tuple[float, float] | None:
     """Pixel (u, v) of the gate centre described by ``[r, θ, ψ, φ_rel]``; None if behind the camera."""
-    r, theta, psi = float(label[0]), float(label[1]), float(label[2])
-    x = r * math.sin(psi) * math.cos(theta)
-    y = r * math.sin(psi) * math.sin(theta)
-    z = r * math.cos(psi)
+    x, y, z = gate_point_from_label(np.asarray(label, dtype=np.float64)).tolist()
     if x <= 0.05:
         return None
     f = (height / 2) / math.tan(math.radians(fovy_deg) / 2)

@@ -83,10 +83,6 @@ class FishPhysics:
         self.data.qpos[self._qpos_idx] = poses
         self.data.qvel[self._qvel_idx] = 0.0 if rates is None else rates
 
-    def positions(self) -> np.ndarray:
-        """Fish body-origin positions (N, 3), world frame."""
-        return self.data.xpos[self.body_ids].copy()
-
     def rotations(self) -> np.ndarray:
         """Body→world rotation matrices (N, 3, 3) (the paper's S)."""
         return self.data.xmat[self.body_ids].reshape(-1, 3, 3)

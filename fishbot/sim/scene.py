@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fishbot.sim.kinematics import euler_to_quat
-from fishbot.tracks import Track
+from fishbot.tracks import GateSize, Track
 
 # --- fish geometry (a boxfish, Ostracion-like: ~0.32 m long, nearly square cross-section) ----------
 HULL_HALF = (0.15, 0.07, 0.065)
@@ -27,8 +27,6 @@ KEEL_DEPTH = 0.06
 """Ballast depth below the centroid (m)."""
 FIN_MASS = 0.05
 """Mass of each fin (kg)."""
-FISH_COLLISION_RADIUS = 0.16
-"""Bounding radius used by the task for quick checks (m)."""
 
 
 def fish_body(i: int) -> str:
@@ -104,18 +102,28 @@ def _f(*v: float) -> str:
     return " ".join(f"{x:.6g}" for x in v)
 
 
-def fish_start_poses(track: Track, n_fish: int, lateral_spacing: float = 0.6) -> np.ndarray:
-    """Default start poses (n_fish, 6): side by side across the start heading, all facing it."""
+def lane_offsets(n_fish: int, gate: GateSize) -> np.ndarray:
+    """Lateral lane of each fish inside the opening (m): up to three lanes, then rows behind."""
+    lanes = min(n_fish, 3)
+    spacing = min(0.45, gate.width * 0.28) if lanes > 1 else 0.0
+    return np.array([((i % lanes) - (lanes - 1) / 2) * spacing for i in range(n_fish)])
+
+
+def fish_start_poses(track: Track, n_fish: int) -> np.ndarray:
+    """Start poses (n_fish, 6) facing the start heading: each fish in its lane (``lane_offsets``),
+    a fourth fish and beyond in rows 1.2 m behind."""
     yaw = track.start_yaw
+    fwd = np.array([math.cos(yaw), math.sin(yaw), 0.0])
     left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+    lanes = lane_offsets(n_fish, track.spec.gate)
     poses = np.zeros((n_fish, 6))
     for i in range(n_fish):
-        poses[i, :3] = track.start_pos + left * (i - (n_fish - 1) / 2) * lateral_spacing
+        poses[i, :3] = track.start_pos + left * lanes[i] - fwd * 1.2 * (i // 3)
         poses[i, 5] = yaw
     return poses
 
 
-def _fish_xml(i: int, pose: np.ndarray) -> str:
+def _fish_xml(i: int) -> str:
     hx, hy, hz = HULL_HALF
     fin_total = 3 * FIN_MASS
     body_mass = HULL_MASS + fin_total
@@ -192,18 +200,14 @@ def _gate_xml(k: int, pos: np.ndarray, yaw: float, track: Track) -> str:
     return f'    <body name="{n}" pos="{_f(*pos)}" quat="{_f(*q)}">\n{geoms}\n    </body>'
 
 
-def build_mjcf(track: Track, n_fish: int, config: SceneConfig, start_poses: np.ndarray | None = None) -> str:
-    """MJCF text of the scene: ``n_fish`` fish at ``start_poses`` (default side by side) and the gates."""
+def build_mjcf(track: Track, n_fish: int, config: SceneConfig) -> str:
+    """MJCF text of the scene: ``n_fish`` fish (placed at reset: their joints are the pose) and the gates."""
     config.validate()
-    if start_poses is None:
-        start_poses = fish_start_poses(track, n_fish)
     lo, hi = track.bounds(margin=30.0)
     centre = (lo + hi) / 2
     half = (hi - lo) / 2
     span = float(max(half[0], half[1]))
-    fish = "".join(_fish_xml(i, start_poses[i]) for i in range(n_fish)).replace(
-        "FOVY", f"{config.fpv_fovy:g}"
-    )
+    fish = "".join(_fish_xml(i) for i in range(n_fish)).replace("FOVY", f"{config.fpv_fovy:g}")
     gates = "\n".join(
         _gate_xml(k, track.gate_pos[k], track.gate_yaw[k], track) for k in range(len(track.gate_pos))
     )

@@ -59,3 +59,16 @@ def test_gate_pose_label_conventions():
     R = rotation_S(np.array([[0, 0, math.pi / 2]]))
     y = gate_pose_label(fish, R, yaw, np.array([[0.0, 6.0, 3.0]]), yaw)[0]
     np.testing.assert_allclose(y, [6.0, 0.0, math.pi / 2, -math.pi / 2], atol=1e-6)
+
+
+def test_gate_point_from_label_inverts_the_label():
+    from fishbot.envs.task import gate_point_from_label
+
+    rng = np.random.default_rng(4)
+    fish = rng.uniform(-5, 5, size=(20, 3))
+    att = rng.uniform([-0.2, -0.2, -3], [0.2, 0.2, 3], size=(20, 3))
+    gates = fish + rng.uniform(-8, 8, size=(20, 3))
+    R = rotation_S(att)
+    label = gate_pose_label(fish, R, att[:, 2], gates, rng.uniform(-3, 3, 20)).astype(np.float64)
+    body = np.einsum("nji,nj->ni", R, gates - fish)
+    np.testing.assert_allclose(gate_point_from_label(label), body, atol=1e-4)

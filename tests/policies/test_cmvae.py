@@ -11,36 +11,12 @@ import torch
 from lerobot.configs import FeatureType, PolicyFeature
 
 from fishbot import schema
-from fishbot.policies.cmvae.configuration_cmvae import BCFullConfig, BCImgConfig, BCRegConfig, CMVAEConfig
-from fishbot.policies.cmvae.modeling_cmvae import (
-    BCFullPolicy,
-    BCImgPolicy,
-    BCRegPolicy,
-    CMVAEPolicy,
-    kl_divergence,
-)
-
-TYPES = {
-    "cmvae": (CMVAEConfig, CMVAEPolicy),
-    "bc_img": (BCImgConfig, BCImgPolicy),
-    "bc_reg": (BCRegConfig, BCRegPolicy),
-    "bc_full": (BCFullConfig, BCFullPolicy),
-}
+from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
+from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy, kl_divergence
+from fishbot.policies.cmvae.reference import POLICY_TYPES as TYPES
+from fishbot.policies.cmvae.reference import build_policy
 
 ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
-BIN = Path(sys.executable).parent
-
-
-def make_policy(policy_type="cmvae", **kwargs) -> CMVAEPolicy:
-    config_cls, policy_cls = TYPES[policy_type]
-    cfg = config_cls(device="cpu", **kwargs)
-    cfg.input_features = {
-        schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64)),
-        schema.KEY_GATE_POSE: PolicyFeature(FeatureType.STATE, (4,)),
-        schema.KEY_GATE_POSE_VALID: PolicyFeature(FeatureType.STATE, (1,)),
-    }
-    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
-    return policy_cls(cfg)
 
 
 def batch(n=8, seed=0):
@@ -54,7 +30,7 @@ def batch(n=8, seed=0):
 
 
 def test_encoder_matches_bonatti_size():
-    p = make_policy()
+    p = build_policy()
     trainable = sum(x.numel() for x in p.encoder.parameters())
     bn_stats = sum(b.numel() for name, b in p.encoder.named_buffers() if "running" in name)
     assert trainable + bn_stats == 346_260  # Keras counts BatchNorm's moving mean/variance too
@@ -79,7 +55,7 @@ def test_kl_is_a_correct_beta_vae_term():
 
 @pytest.mark.parametrize("policy_type", sorted(TYPES))
 def test_select_action_never_reads_the_label(policy_type):
-    p = make_policy(policy_type).eval()
+    p = build_policy(policy_type).eval()
     b = batch()
     a = p.select_action({schema.KEY_IMAGE: b[schema.KEY_IMAGE]})
     torch.testing.assert_close(a, p.select_action(b), rtol=0, atol=0)
@@ -88,7 +64,7 @@ def test_select_action_never_reads_the_label(policy_type):
 
 
 def test_unlabelled_frames_train_only_image_and_kl():
-    p = make_policy().eval()  # eval: z = μ, deterministic
+    p = build_policy().eval()  # eval: z = μ, deterministic
     b = batch()
     b[schema.KEY_GATE_POSE_VALID] = torch.tensor([1.0, 1, 1, 1, 0, 0, 0, 0])
     b2 = {**b, schema.KEY_GATE_POSE: b[schema.KEY_GATE_POSE].clone()}
@@ -101,7 +77,7 @@ def test_unlabelled_frames_train_only_image_and_kl():
 
 
 def test_stages_and_label_errors():
-    p = make_policy(train_stage="control")
+    p = build_policy(train_stage="control")
     trainable = {n.split(".")[0] for n, x in p.named_parameters() if x.requires_grad}
     assert trainable == {"bc_head"}
     b = batch()
@@ -109,7 +85,7 @@ def test_stages_and_label_errors():
     loss, logs = p.forward(b)  # control needs no labels
     assert set(logs) == {"action_loss"} and loss.requires_grad
     with pytest.raises(ValueError, match="no 'observation.gate_pose'"):
-        make_policy(train_stage="representation").forward(b)
+        build_policy(train_stage="representation").forward(b)
     with pytest.raises(ValueError, match="train_stage must be one of"):
         CMVAEConfig(train_stage="warmup")
     cfg = CMVAEConfig(device="cpu")
@@ -126,7 +102,7 @@ def test_stages_and_label_errors():
 def test_overfits_a_tiny_batch(policy_type, kwargs):
     torch.manual_seed(0)
     torch.set_num_threads(1)  # two test workers share two cores
-    p = make_policy(policy_type, beta=0.01, **kwargs)
+    p = build_policy(policy_type, beta=0.01, **kwargs)
     b = batch(8)
     opt = torch.optim.Adam(p.get_optim_params(), lr=1e-3)
     first = None
@@ -141,7 +117,7 @@ def test_overfits_a_tiny_batch(policy_type, kwargs):
 
 @pytest.mark.parametrize("policy_type", sorted(TYPES))
 def test_save_load_round_trip_strict(tmp_path, policy_type):
-    p = make_policy(policy_type, constrained=policy_type == "cmvae").eval()
+    p = build_policy(policy_type, constrained=policy_type == "cmvae").eval()
     p.save_pretrained(tmp_path)
     q = TYPES[policy_type][1].from_pretrained(tmp_path, strict=True).eval()
     b = batch()
@@ -153,7 +129,7 @@ def test_save_load_round_trip_strict(tmp_path, policy_type):
 
 
 def test_checkpoint_of_another_shape_is_refused(tmp_path):
-    make_policy(n_z=12).save_pretrained(tmp_path)
+    build_policy(n_z=12).save_pretrained(tmp_path)
     cfg = json.loads((tmp_path / "config.json").read_text())
     cfg["n_z"] = 10  # the config says 10, the weights are for 12
     (tmp_path / "config.json").write_text(json.dumps(cfg))
@@ -162,75 +138,38 @@ def test_checkpoint_of_another_shape_is_refused(tmp_path):
 
 
 def test_baseline_structures_and_labels():
-    assert not hasattr(make_policy("bc_img"), "gate_decoder")
+    assert not hasattr(build_policy("bc_img"), "gate_decoder")
     b = batch()
     del b[schema.KEY_GATE_POSE]
-    _, logs = make_policy("bc_img").forward(b)  # an image-only VAE needs no labels
+    _, logs = build_policy("bc_img").forward(b)  # an image-only VAE needs no labels
     assert {"recon_loss", "kl", "action_loss"} == set(logs)
-    _, logs = make_policy("bc_full").forward(b)
+    _, logs = build_policy("bc_full").forward(b)
     assert set(logs) == {"action_loss"}
     with pytest.raises(ValueError, match="no 'observation.gate_pose'"):
-        make_policy("bc_reg").forward(b)
-    reg = make_policy("bc_reg", train_stage="control")
+        build_policy("bc_reg").forward(b)
+    reg = build_policy("bc_reg", train_stage="control")
     assert {n.split(".")[0] for n, x in reg.named_parameters() if x.requires_grad} == {"bc_head"}
 
 
 @pytest.mark.parametrize("policy_type", ["bc_img", "bc_reg", "bc_full"])
-def test_lerobot_train_baselines(smoke_root, tmp_path, policy_type):
-    cmd = [
-        str(BIN / "lerobot-train"),
-        f"--policy.type={policy_type}",
-        "--policy.device=cpu",
-        "--policy.push_to_hub=false",
-        "--dataset.repo_id=fishbot/smoke",
-        f"--dataset.root={smoke_root}",
-        "--dataset.video_backend=pyav",
-        "--steps=2",
-        "--batch_size=4",
-        "--num_workers=0",
-        "--log_freq=1",
-        "--save_freq=2",
-        "--env_eval_freq=0",
-        f"--output_dir={tmp_path / 'train'}",
-    ]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+def test_lerobot_train_baselines(smoke_root, tmp_path, lerobot, policy_type):
+    lerobot.train(smoke_root, tmp_path / "train", f"--policy.type={policy_type}")
     config = tmp_path / "train" / "checkpoints" / "last" / "pretrained_model" / "config.json"
     assert json.loads(config.read_text())["type"] == policy_type
 
 
-def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path):
+def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path, lerobot):
     out = tmp_path / "train"
-    train = [
-        str(BIN / "lerobot-train"),
-        "--policy.type=cmvae",
-        "--policy.device=cpu",
-        "--policy.push_to_hub=false",
-        "--dataset.repo_id=fishbot/smoke",
-        f"--dataset.root={smoke_root}",
-        "--dataset.video_backend=pyav",
-        "--steps=4",
-        "--batch_size=8",
-        "--num_workers=0",
-        "--log_freq=2",
-        "--save_freq=4",
-        "--env.type=fishbot",
-        "--env.task=short",
-        "--env_eval_freq=4",
-        "--eval.n_episodes=1",
-        "--eval.batch_size=1",
-        "--eval.use_async_envs=false",
-        f"--output_dir={out}",
-    ]
-    proc = subprocess.run(train, capture_output=True, text=True, env=ENV, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    log = proc.stdout + proc.stderr
+    env_eval = ["--env.type=fishbot", "--env.task=short", "--env_eval_freq=4", "--eval.n_episodes=1"]
+    env_eval += ["--eval.batch_size=1", "--eval.use_async_envs=false"]
+    log = lerobot.train(smoke_root, out, "--policy.type=cmvae", *env_eval, steps=4, batch_size=8).log
     assert "recon_loss" in log and "gate_loss" in log and "action_loss" in log and "End of training" in log
+    assert "Suite overall aggregated" in log  # the in-training env eval ran
     ckpt = out / "checkpoints" / "last" / "pretrained_model"
     for n_fish in (1, 3):
         eval_dir = tmp_path / f"eval{n_fish}"
-        cmd = [
-            str(BIN / "lerobot-eval"),
+        lerobot.run(
+            "lerobot-eval",
             f"--policy.path={ckpt}",
             "--env.type=fishbot",
             "--env.task=short",
@@ -240,9 +179,7 @@ def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path):
             "--eval.batch_size=1",
             "--eval.use_async_envs=false",
             f"--output_dir={eval_dir}",
-        ]
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-        assert proc.returncode == 0, proc.stderr[-3000:]
+        )
         overall = json.loads((eval_dir / "eval_info.json").read_text())["overall"]
         assert overall["n_episodes"] == n_fish and 0.0 <= overall["avg_sum_reward"] <= 1.0
 
@@ -274,27 +211,11 @@ def test_regression_artifacts(policy_type):
         torch.testing.assert_close(got[key], value, rtol=1e-4, atol=1e-5)
 
 
-def test_two_process_data_parallel_training(smoke_root, tmp_path):
+def test_two_process_data_parallel_training(smoke_root, tmp_path, lerobot):
     """The documented scale-out command (torchrun + the stock lerobot-train), with 2 CPU processes."""
-    cmd = [
-        str(BIN / "torchrun"),
-        "--nproc-per-node=2",
-        str(BIN / "lerobot-train"),
-        "--policy.type=cmvae",
-        "--policy.device=cpu",
-        "--policy.push_to_hub=false",
-        "--dataset.repo_id=fishbot/smoke",
-        f"--dataset.root={smoke_root}",
-        "--dataset.video_backend=pyav",
-        "--steps=2",
-        "--batch_size=4",
-        "--num_workers=0",
-        "--save_freq=2",
-        "--env_eval_freq=0",
-        f"--output_dir={tmp_path / 'ddp'}",
-    ]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "Effective batch size: 4 x 2 = 8" in proc.stdout + proc.stderr
+    proc = lerobot.train(
+        smoke_root, tmp_path / "ddp", "--policy.type=cmvae", launcher=("torchrun", "--nproc-per-node=2")
+    )
+    assert "Effective batch size: 4 x 2 = 8" in proc.log
     state = json.loads((tmp_path / "ddp/checkpoints/last/training_state/training_step.json").read_text())
     assert state["num_processes"] == 2 and state["step"] == 2

@@ -1,7 +1,5 @@
 """Recipes parse, validate and expand into the same scene plan every time."""
 
-from pathlib import Path
-
 import pytest
 
 from fishbot.cli.record import DATASETS_DIR, parse_args
@@ -47,5 +45,5 @@ def test_recipe_by_path(tmp_path):
     recipe = tmp_path / "mine.yaml"
     recipe.write_text("repo_id: me/fish\ntracks: [straight]\nscenes_per_track: 3\n")
     config = parse_args([f"--recipe={recipe}"])
-    assert config.repo_id == "me/fish" and len(make_plan(config)) == 3
-    assert Path(recipe).is_file()
+    assert config.repo_id == "me/fish"
+    assert [s.track.name for s in make_plan(config)] == ["straight"] * 3

@@ -251,39 +251,13 @@ def test_push_to_hub_offline_is_one_clear_sentence(smoke_dataset):
     assert load_dataset("fishbot/smoke", root).meta.total_episodes == 4  # nothing lost
 
 
-def test_lerobot_train_dataset_factory_loads_it(smoke_dataset, tmp_path):
+def test_lerobot_train_dataset_factory_loads_it(smoke_dataset, tmp_path, lerobot):
     """The stock ``lerobot-train`` (built-in ACT, toy size, offline flags) trains on the recording."""
     root, _ = smoke_dataset
-    train = str(Path(sys.executable).with_name("lerobot-train"))
-    cmd = [
-        train,
-        "--policy.type=act",
-        "--policy.pretrained_backbone_weights=null",
-        "--policy.dim_model=32",
-        "--policy.n_heads=2",
-        "--policy.dim_feedforward=64",
-        "--policy.n_encoder_layers=1",
-        "--policy.n_decoder_layers=1",
-        "--policy.n_vae_encoder_layers=1",
-        "--policy.latent_dim=4",
-        "--policy.chunk_size=5",
-        "--policy.n_action_steps=5",
-        "--policy.device=cpu",
-        "--policy.push_to_hub=false",
-        "--dataset.repo_id=fishbot/smoke",
-        f"--dataset.root={root}",
-        "--dataset.video_backend=pyav",
-        "--steps=2",
-        "--batch_size=4",
-        "--num_workers=0",
-        "--log_freq=1",
-        "--save_freq=2",
-        "--env_eval_freq=0",
-        f"--output_dir={tmp_path / 'train'}",
-    ]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    out = proc.stdout + proc.stderr
-    assert "End of training" in out
+    act = ["--policy.type=act", "--policy.pretrained_backbone_weights=null", "--policy.dim_model=32"]
+    act += ["--policy.n_heads=2", "--policy.dim_feedforward=64", "--policy.n_encoder_layers=1"]
+    act += ["--policy.n_decoder_layers=1", "--policy.n_vae_encoder_layers=1", "--policy.latent_dim=4"]
+    act += ["--policy.chunk_size=5", "--policy.n_action_steps=5"]
+    assert "End of training" in lerobot.train(root, tmp_path / "train", *act).log
     checkpoint = tmp_path / "train" / "checkpoints" / "000002" / "pretrained_model"
     assert (checkpoint / "model.safetensors").is_file()

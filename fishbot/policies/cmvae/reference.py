@@ -1,4 +1,5 @@
-"""Fixed-seed reference outputs of every policy type (the committed regression artifacts).
+"""Building untrained policies outside lerobot-train, and their fixed-seed reference outputs (the
+committed regression artifacts).
 
 ``python scripts/regenerate_policy_artifacts.py`` rewrites ``tests/policies/artifacts/<type>.safetensors``
 after an intended change; ``tests/policies/test_cmvae.py`` compares against them. Eval mode (z = μ), so
@@ -22,17 +23,23 @@ POLICY_TYPES = {
 }
 
 
+def build_policy(policy_type: str = "cmvae", labels: bool = True, **config_kwargs: object) -> CMVAEPolicy:
+    """An untrained policy of ``policy_type`` for 64×64 FPV input and 4-d actions, outside
+    ``lerobot-train`` (tests, benchmarks); ``labels`` adds the gate-pose features a dataset would give."""
+    config_cls, policy_cls = POLICY_TYPES[policy_type]
+    cfg = config_cls(device="cpu", **config_kwargs)
+    cfg.input_features = {schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64))}
+    if labels:
+        cfg.input_features[schema.KEY_GATE_POSE] = PolicyFeature(FeatureType.STATE, (4,))
+        cfg.input_features[schema.KEY_GATE_POSE_VALID] = PolicyFeature(FeatureType.STATE, (1,))
+    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
+    return policy_cls(cfg)
+
+
 def reference_outputs(policy_type: str, seed: int = 0) -> dict[str, torch.Tensor]:
     """Loss terms and actions of a freshly seeded policy on a seeded batch of 6 frames."""
-    config_cls, policy_cls = POLICY_TYPES[policy_type]
     torch.manual_seed(seed)
-    cfg = config_cls(device="cpu")
-    cfg.input_features = {
-        schema.KEY_IMAGE: PolicyFeature(FeatureType.VISUAL, (3, 64, 64)),
-        schema.KEY_GATE_POSE: PolicyFeature(FeatureType.STATE, (4,)),
-    }
-    cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
-    policy = policy_cls(cfg).eval()
+    policy = build_policy(policy_type).eval()
     g = torch.Generator().manual_seed(seed + 1)
     batch = {
         schema.KEY_IMAGE: torch.rand(6, 3, 64, 64, generator=g),

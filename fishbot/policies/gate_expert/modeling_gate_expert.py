@@ -10,7 +10,8 @@ import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 
 from fishbot import schema
-from fishbot.expert.gate_expert import ExpertParams, steering_law
+from fishbot.envs.task import gate_point_from_label
+from fishbot.expert.gate_expert import ExpertParams, rate_limit, steering_law
 from fishbot.policies.gate_expert.configuration_gate_expert import GateExpertConfig
 
 
@@ -38,18 +39,10 @@ class GateExpertPolicy(PreTrainedPolicy):
     @torch.no_grad()
     def select_action(self, batch: dict[str, torch.Tensor], **kwargs: Any) -> torch.Tensor:
         label = batch[schema.KEY_GATE_POSE].detach().cpu().double().numpy()
-        r, theta, psi, phi_rel = label.T
-        d = np.stack(
-            [r * np.sin(psi) * np.cos(theta), r * np.sin(psi) * np.sin(theta), r * np.cos(psi)], axis=1
-        )
-        cmd = steering_law(d, phi_rel + np.pi / 2, self.params)
+        cmd = steering_law(gate_point_from_label(label), label[:, 3] + np.pi / 2, self.params)
         if self._previous is None or self._previous.shape != cmd.shape:
             self._previous = np.zeros_like(cmd)
-        step = np.asarray(self.params.max_delta)
-        cmd = np.clip(
-            self._previous + np.clip(cmd - self._previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH
-        )
-        self._previous = cmd
+        cmd = self._previous = rate_limit(cmd, self._previous, self.params.max_delta)
         return torch.as_tensor(cmd, dtype=torch.float32, device=batch[schema.KEY_GATE_POSE].device)
 
     def predict_action_chunk(self, batch: dict[str, torch.Tensor], **kwargs: Any) -> torch.Tensor:
