@@ -168,7 +168,7 @@ def record_scene(config: RecordConfig, scene: Scene, parts: Path) -> dict:
         use_videos=video,
         rgb_encoder=RGBEncoderConfig(vcodec=config.vcodec) if video else None,
         # LeRobot's streaming encoder would skip the PNG round trip, but it updates full image
-        # histograms on every frame (≈3 ms per 64×64 frame here), slower than PNGs plus sampled stats.
+        # histograms on every frame, which profiled slower here than PNGs plus sampled stats.
         streaming_encoding=False,
         encoder_threads=1,
     )

@@ -14,7 +14,8 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported; forkserver workers inherit it
 # Mesa's software rasteriser (llvmpipe, the CPU fallback) renders a 64×64 frame faster in the calling
 # thread than with worker threads, which also steal the Python thread's core on small machines:
-# measured 1.4× more raw render steps/s here (scripts/benchmark_env.py). No effect on GPU drivers.
+# 1.3-1.5× more raw render steps/s here (LP_NUM_THREADS=0 vs 2, scripts/benchmark_env.py).
+# No effect on GPU drivers.
 os.environ.setdefault("LP_NUM_THREADS", "0")
 
 import mujoco
