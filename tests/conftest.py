@@ -30,14 +30,17 @@ class LeRobotCLI:
         self.env = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
         self.bin = Path(sys.executable).parent
 
-    def run(self, exe: str, *args: str, launcher: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
-        """Run ``exe`` (e.g. ``lerobot-eval``); returns the finished process (stdout + stderr in ``.log``)."""
+    def run(
+        self, exe: str, *args: str, launcher: tuple[str, ...] = (), check: bool = True
+    ) -> subprocess.CompletedProcess:
+        """Run ``exe`` (e.g. ``lerobot-eval``); returns the finished process (stdout + stderr in ``.log``).
+        With ``check`` (default) it must succeed; without, it must fail."""
         cmd = [
             *(str(self.bin / part) if i == 0 else part for i, part in enumerate(launcher)),
             str(self.bin / exe),
         ]
         proc = subprocess.run([*cmd, *args], capture_output=True, text=True, env=self.env, timeout=600)
-        assert proc.returncode == 0, proc.stderr[-3000:]
+        assert (proc.returncode == 0) == check, proc.stderr[-3000:]
         proc.log = proc.stdout + proc.stderr
         return proc
 
@@ -49,6 +52,7 @@ class LeRobotCLI:
         steps: int = 2,
         batch_size: int = 4,
         launcher: tuple[str, ...] = (),
+        check: bool = True,
     ) -> subprocess.CompletedProcess:
         """``lerobot-train`` on the smoke dataset (``fishbot/smoke``) at ``root``, saving at the end."""
         return self.run(
@@ -67,6 +71,7 @@ class LeRobotCLI:
             f"--output_dir={out}",
             *args,
             launcher=launcher,
+            check=check,
         )
 
 

@@ -219,3 +219,25 @@ def test_two_process_data_parallel_training(smoke_root, tmp_path, lerobot):
     assert "Effective batch size: 4 x 2 = 8" in proc.log
     state = json.loads((tmp_path / "ddp/checkpoints/last/training_state/training_step.json").read_text())
     assert state["num_processes"] == 2 and state["step"] == 2
+
+
+def test_new_dataset_stats_cannot_unsettle_a_frozen_encoder():
+    """LEROBOT_NOTES §5.4: a fine-tune replaces the normaliser stats. Images bypass dataset stats, so the
+    frozen encoder sees the same input whatever the new dataset's image stats are."""
+    from fishbot.policies.cmvae.processor_cmvae import make_cmvae_pre_post_processors
+
+    p = build_policy(train_stage="control")
+
+    def stats(scale):
+        return {
+            schema.KEY_IMAGE: {"mean": torch.ones(3, 1, 1) * 0.3 * scale, "std": torch.ones(3, 1, 1) * scale},
+            schema.KEY_GATE_POSE: {"mean": torch.zeros(4) + scale, "std": torch.ones(4) * scale},
+            schema.KEY_ACTION: {"min": -torch.ones(4) * scale, "max": torch.ones(4) * scale},
+        }
+
+    b = batch()
+    outs = [make_cmvae_pre_post_processors(p.config, stats(s))[0](dict(b)) for s in (1.0, 3.0)]
+    torch.testing.assert_close(outs[0][schema.KEY_IMAGE], b[schema.KEY_IMAGE], rtol=0, atol=0)
+    torch.testing.assert_close(outs[1][schema.KEY_IMAGE], b[schema.KEY_IMAGE], rtol=0, atol=0)
+    # The head's targets do move with the stats (it is trained on the new dataset).
+    assert not torch.equal(outs[0][schema.KEY_ACTION], outs[1][schema.KEY_ACTION])

@@ -145,6 +145,8 @@ class CMVAEPolicy(PreTrainedPolicy):
         super().__init__(config)
         config.validate_features()
         self.config = config
+        if kwargs.get("dataset_meta") is not None:  # lerobot-train passes the training set's metadata
+            self._check_labels(kwargs["dataset_meta"])
         h, w = config.input_features[schema.KEY_IMAGE].shape[1:]
         action_dim = config.output_features[schema.KEY_ACTION].shape[0]
         channels = tuple(config.encoder_channels)
@@ -161,6 +163,27 @@ class CMVAEPolicy(PreTrainedPolicy):
                 self.gate_decoder = GateDecoder(config.n_z, config.constrained)
             self.bc_head = mlp([config.n_z, *config.bc_hidden, action_dim])
         self._apply_stage()
+
+    def _check_labels(self, meta: Any) -> None:
+        """Refuse, before any step, a training set that has no gate labels when this stage needs them."""
+        if not self.config.needs_gate_labels:
+            return
+        cfg = self.config
+        fix = (
+            "record labelled data (fishbot-record --unlabelled_fraction < 1), train --policy.type=bc_img, "
+            "or load a trained representation with --policy.train_stage=control"
+        )
+        if schema.KEY_GATE_POSE not in meta.features:
+            raise ValueError(
+                f"{cfg.type} with train_stage={cfg.train_stage!r} trains the gate decoder, but the dataset "
+                f"has no '{schema.KEY_GATE_POSE}' feature; {fix}"
+            )
+        valid = (meta.stats or {}).get(schema.KEY_GATE_POSE_VALID, {}).get("max")
+        if valid is not None and float(valid.max() if hasattr(valid, "max") else valid) <= 0:
+            raise ValueError(
+                f"{cfg.type} with train_stage={cfg.train_stage!r} trains the gate decoder, but no frame of "
+                f"the dataset is labelled ('{schema.KEY_GATE_POSE_VALID}' is 0 everywhere); {fix}"
+            )
 
     @property
     def _representation(self) -> list[nn.Module]:

@@ -1,0 +1,172 @@
+"""β (and loss-weight) ablation of the ``cmvae`` policy, trained with the stock ``lerobot-train``.
+
+    python scripts/ablate_beta.py --train_root outputs/datasets/fishbot/paper_train_img \
+        --eval_root outputs/datasets/fishbot/heldout_eval --betas 1e-4 1e-3 1e-2 1e-1 1
+
+Each configuration runs both stages of ``scripts/train_policy.py`` (representation, then control
+with the encoder frozen) and is scored on the held-out dataset with the checkpoint's own processors:
+
+* **recon**: image MSE of the decoded latent mean, on [-1, 1] pixels;
+* **gate**: gate-pose MSE in the training set's normalised units (labelled frames), and the median
+  absolute error of each component in physical units (m, degrees);
+* **bc**: the behaviour-cloning MSE on normalised actions, the downstream number that matters;
+* **kl** per frame and **active**: latent dimensions whose posterior mean varies (var(μ) > 0.01),
+  a direct read-out of posterior collapse.
+
+Writes ``<out>/results.json``, ``<out>/results.md`` and ``<out>/ablation.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import train_policy  # the sibling one-command recipe
+
+from fishbot import schema
+from fishbot.logs import quiet_third_party_logs
+
+
+@torch.no_grad()
+def score(ckpt: Path, eval_root: Path, batch_size: int = 256) -> dict[str, float]:
+    """Held-out metrics of one control-stage checkpoint (see the module docstring)."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from lerobot.policies.factory import make_pre_post_processors
+
+    from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy, kl_divergence
+
+    policy = CMVAEPolicy.from_pretrained(ckpt, strict=True).eval()
+    pre, _ = make_pre_post_processors(policy.config, pretrained_path=str(ckpt))
+    meta = json.loads((eval_root / "meta" / "fishbot.json").read_text())
+    ds = LeRobotDataset(meta["recipe"]["repo_id"], root=eval_root, video_backend="pyav")
+    loader = torch.utils.data.DataLoader(ds, batch_size=batch_size, shuffle=False, num_workers=0)
+    stats = next(s for s in pre.steps if hasattr(s, "stats")).stats[schema.KEY_GATE_POSE]
+    std = torch.as_tensor(np.asarray(stats["std"]), dtype=torch.float32)
+    sums = {"recon": 0.0, "bc": 0.0, "kl": 0.0, "gate": 0.0}
+    n = n_lab = 0
+    mus, abs_err = [], []
+    for raw in loader:
+        b = pre(raw)
+        x = policy._image(b)
+        mu, logvar = policy.encoder(x)
+        sums["recon"] += torch.nn.functional.mse_loss(policy.image_decoder(mu), x, reduction="sum").item() / (
+            x[0].numel()
+        )
+        sums["kl"] += kl_divergence(mu, logvar).sum().item()
+        sums["bc"] += (policy.bc_head(mu) - b[schema.KEY_ACTION]).pow(2).mean(1).sum().item()
+        valid = b[schema.KEY_GATE_POSE_VALID].reshape(-1) > 0.5
+        pred = policy.gate_decoder(mu)[valid]
+        target = b[schema.KEY_GATE_POSE][valid]
+        sums["gate"] += (pred - target).pow(2).mean(1).sum().item()
+        abs_err.append(((pred - target) * std).abs())
+        n += len(x)
+        n_lab += int(valid.sum())
+        mus.append(mu)
+    err = torch.cat(abs_err).median(0).values
+    return {
+        "recon": sums["recon"] / n,
+        "gate": sums["gate"] / max(n_lab, 1),
+        "bc": sums["bc"] / n,
+        "kl": sums["kl"] / n,
+        "active": int((torch.cat(mus).var(0) > 0.01).sum()),
+        "r_m": float(err[0]),
+        "theta_deg": math.degrees(float(err[1])),
+        "psi_deg": math.degrees(float(err[2])),
+        "phi_deg": math.degrees(float(err[3])),
+    }
+
+
+def plot(results: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in results if r["gate_weight"] == 1.0]
+    betas = [r["beta"] for r in rows]
+    fig, axes = plt.subplots(1, 4, figsize=(14, 3.2))
+    for ax, key, title in zip(
+        axes,
+        ("recon", "gate", "bc", "active"),
+        ("image MSE", "gate-pose MSE (norm.)", "BC MSE (norm.)", "active latent dims"),
+        strict=True,
+    ):
+        ax.plot(betas, [r[key] for r in rows], "o-")
+        ax.set_xscale("log")
+        ax.set_xlabel("β")
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--train_root", required=True)
+    p.add_argument("--eval_root", required=True)
+    p.add_argument("--betas", type=float, nargs="+", default=[1e-4, 1e-3, 1e-2, 1e-1, 1.0])
+    p.add_argument("--gate_weights", type=float, nargs="*", default=[], help="extra runs at --gate_beta")
+    p.add_argument("--gate_beta", type=float, default=1e-2)
+    p.add_argument("--representation_steps", type=int, default=600)
+    p.add_argument("--control_steps", type=int, default=300)
+    p.add_argument("--batch_size", type=int, default=64)
+    p.add_argument("--out", default="outputs/ablation")
+    a = p.parse_args()
+    quiet_third_party_logs()
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    configs = [(b, 1.0) for b in a.betas] + [(a.gate_beta, g) for g in a.gate_weights]
+    results = []
+    for beta, gate_weight in tqdm(configs, desc="ablation", unit="config"):
+        run = out / f"beta{beta:g}_gate{gate_weight:g}"
+        ckpt = run / "control" / "checkpoints" / "last" / "pretrained_model"
+        if not (ckpt / "model.safetensors").is_file():  # finished runs are reused: rerunning resumes
+            train_policy.main(
+                [
+                    "--policy_type=cmvae",
+                    f"--dataset_root={a.train_root}",
+                    f"--representation_steps={a.representation_steps}",
+                    f"--control_steps={a.control_steps}",
+                    f"--batch_size={a.batch_size}",
+                    f"--output_dir={run}",
+                    "--",
+                    "--policy.device=cpu",
+                    f"--policy.beta={beta}",
+                    f"--policy.gate_weight={gate_weight}",
+                    "--num_workers=0",
+                    "--env_eval_freq=0",
+                    "--log_freq=100",
+                    "--seed=0",
+                ]
+            )
+        results.append({"beta": beta, "gate_weight": gate_weight, **score(ckpt, Path(a.eval_root))})
+    (out / "results.json").write_text(json.dumps(results, indent=2))
+    lines = [
+        f"cmvae, {a.representation_steps} representation + {a.control_steps} control steps, batch "
+        f"{a.batch_size}; scored on {a.eval_root}",
+        "",
+        "| β | gate weight | image MSE | gate MSE | BC MSE | KL/frame | active dims "
+        "| r (m) | θ (°) | ψ (°) | φ_rel (°) |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in results:
+        lines.append(
+            f"| {r['beta']:g} | {r['gate_weight']:g} | {r['recon']:.4f} | {r['gate']:.3f} | {r['bc']:.4f} | "
+            f"{r['kl']:.1f} | {r['active']} | {r['r_m']:.2f} | {r['theta_deg']:.1f} | {r['psi_deg']:.1f} | "
+            f"{r['phi_deg']:.1f} |"
+        )
+    (out / "results.md").write_text("\n".join(lines) + "\n")
+    plot(results, out / "ablation.png")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
