@@ -1,19 +1,27 @@
 """β (and loss-weight) ablation of the ``cmvae`` policy, trained with the stock ``lerobot-train``.
 
     python scripts/ablate_beta.py --train_root outputs/datasets/fishbot/paper_train_img \
-        --eval_root outputs/datasets/fishbot/heldout_eval --betas 1e-4 1e-3 1e-2 1e-1 1
+        --eval_root outputs/datasets/fishbot/paper_val --eval_root outputs/datasets/fishbot/heldout_eval \
+        --betas 1e-4 1e-3 1e-2 1e-1 1 --gate_weights 0.1 10 --gate_beta 1e-2
+
+``paper_val`` is an in-distribution validation set (the training recipe, other seed and tracks):
+``fishbot-record --recipe=fishbot_paper_train --repo_id=fishbot/paper_val --seed=7
+--random_tracks.scenes=1 --tracks='[s_curve]' --root=outputs/datasets/fishbot/paper_val``;
+``heldout_eval`` is the out-of-distribution one (its own recipe: other water, fog, light, tracks).
 
 Each configuration runs both stages of ``scripts/train_policy.py`` (representation, then control
 with the encoder frozen) and is scored on the held-out dataset with the checkpoint's own processors:
 
-* **recon**: image MSE of the decoded latent mean, on [-1, 1] pixels;
-* **gate**: gate-pose MSE in the training set's normalised units (labelled frames), and the median
-  absolute error of each component in physical units (m, degrees);
+* **recon**: image MSE of the decoded latent mean, on [-1, 1] pixels (and, for scale, that of
+  predicting the eval set's mean image for every frame);
+* **gate**: the gate-pose MSE on labelled frames in the policy's normalised units (the training
+  objective: each component min/max-mapped to [-1, 1]), and the median absolute error of each
+  component in physical units (m, degrees);
 * **bc**: the behaviour-cloning MSE on normalised actions, the downstream number that matters;
 * **kl** per frame and **active**: latent dimensions whose posterior mean varies (var(μ) > 0.01),
   a direct read-out of posterior collapse.
 
-Writes ``<out>/results.json``, ``<out>/results.md`` and ``<out>/ablation.png``.
+Writes ``<out>/results.json``, ``<out>/results.md`` and ``<out>/ablation.png`` (first eval root).
 """
 
 from __future__ import annotations
@@ -50,10 +58,12 @@ def score(ckpt: Path, eval_root: Path, batch_size: int = 256) -> dict[str, float
     ds = LeRobotDataset(meta["recipe"]["repo_id"], root=eval_root, video_backend="pyav")
     loader = torch.utils.data.DataLoader(ds, batch_size=batch_size, shuffle=False, num_workers=0)
     stats = next(s for s in pre.steps if hasattr(s, "stats")).stats[schema.KEY_GATE_POSE]
-    std = torch.as_tensor(np.asarray(stats["std"]), dtype=torch.float32)
-    sums = {"recon": 0.0, "bc": 0.0, "kl": 0.0, "gate": 0.0}
-    n = n_lab = 0
-    mus, abs_err = [], []
+    # Min/max normalisation: a unit of the normalised label is half the component's training range.
+    half_range = torch.as_tensor(np.asarray(stats["max"]) - np.asarray(stats["min"]), dtype=torch.float32) / 2
+    sums = {"recon": 0.0, "bc": 0.0, "kl": 0.0}
+    n = 0
+    mus, errors = [], []
+    s1 = s2 = torch.zeros(())
     for raw in loader:
         b = pre(raw)
         x = policy._image(b)
@@ -61,20 +71,21 @@ def score(ckpt: Path, eval_root: Path, batch_size: int = 256) -> dict[str, float
         sums["recon"] += torch.nn.functional.mse_loss(policy.image_decoder(mu), x, reduction="sum").item() / (
             x[0].numel()
         )
+        s1, s2 = s1 + x.sum(0), s2 + x.pow(2).sum(0)  # for the mean-image baseline
         sums["kl"] += kl_divergence(mu, logvar).sum().item()
         sums["bc"] += (policy.bc_head(mu) - b[schema.KEY_ACTION]).pow(2).mean(1).sum().item()
         valid = b[schema.KEY_GATE_POSE_VALID].reshape(-1) > 0.5
         pred = policy.gate_decoder(mu)[valid]
         target = b[schema.KEY_GATE_POSE][valid]
-        sums["gate"] += (pred - target).pow(2).mean(1).sum().item()
-        abs_err.append(((pred - target) * std).abs())
+        errors.append(pred - target)
         n += len(x)
-        n_lab += int(valid.sum())
         mus.append(mu)
-    err = torch.cat(abs_err).median(0).values
+    e = torch.cat(errors)
+    err = (e * half_range).abs().median(0).values  # physical units
     return {
         "recon": sums["recon"] / n,
-        "gate": sums["gate"] / max(n_lab, 1),
+        "recon_mean_image": float((s2 / n - (s1 / n).pow(2)).mean()),
+        "gate": float(e.pow(2).mean()),
         "bc": sums["bc"] / n,
         "kl": sums["kl"] / n,
         "active": int((torch.cat(mus).var(0) > 0.01).sum()),
@@ -111,7 +122,7 @@ def plot(results: list[dict], path: Path) -> None:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--train_root", required=True)
-    p.add_argument("--eval_root", required=True)
+    p.add_argument("--eval_root", action="append", required=True, help="a dataset to score on (repeatable)")
     p.add_argument("--betas", type=float, nargs="+", default=[1e-4, 1e-3, 1e-2, 1e-1, 1.0])
     p.add_argument("--gate_weights", type=float, nargs="*", default=[], help="extra runs at --gate_beta")
     p.add_argument("--gate_beta", type=float, default=1e-2)
@@ -147,24 +158,33 @@ def main() -> None:
                     "--seed=0",
                 ]
             )
-        results.append({"beta": beta, "gate_weight": gate_weight, **score(ckpt, Path(a.eval_root))})
+        for root in a.eval_root:
+            results.append(
+                {"beta": beta, "gate_weight": gate_weight, "eval_root": root, **score(ckpt, Path(root))}
+            )
     (out / "results.json").write_text(json.dumps(results, indent=2))
     lines = [
         f"cmvae, {a.representation_steps} representation + {a.control_steps} control steps, batch "
-        f"{a.batch_size}; scored on {a.eval_root}",
-        "",
-        "| β | gate weight | image MSE | gate MSE | BC MSE | KL/frame | active dims "
-        "| r (m) | θ (°) | ψ (°) | φ_rel (°) |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        f"{a.batch_size}, trained on {a.train_root}",
     ]
-    for r in results:
-        lines.append(
-            f"| {r['beta']:g} | {r['gate_weight']:g} | {r['recon']:.4f} | {r['gate']:.3f} | {r['bc']:.4f} | "
-            f"{r['kl']:.1f} | {r['active']} | {r['r_m']:.2f} | {r['theta_deg']:.1f} | {r['psi_deg']:.1f} | "
-            f"{r['phi_deg']:.1f} |"
-        )
+    for root in a.eval_root:
+        lines += [
+            "",
+            f"scored on {root} (image MSE of its mean image: "
+            f"{next(r for r in results if r['eval_root'] == root)['recon_mean_image']:.4f}):",
+            "",
+            "| β | gate weight | image MSE | gate MSE | BC MSE | KL/frame | active dims "
+            "| r (m) | θ (°) | ψ (°) | φ_rel (°) |",
+            "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        for r in (r for r in results if r["eval_root"] == root):
+            lines.append(
+                f"| {r['beta']:g} | {r['gate_weight']:g} | {r['recon']:.4f} | {r['gate']:.3f} | "
+                f"{r['bc']:.4f} | {r['kl']:.1f} | {r['active']} | {r['r_m']:.2f} | {r['theta_deg']:.1f} | "
+                f"{r['psi_deg']:.1f} | {r['phi_deg']:.1f} |"
+            )
     (out / "results.md").write_text("\n".join(lines) + "\n")
-    plot(results, out / "ablation.png")
+    plot([r for r in results if r["eval_root"] == a.eval_root[0]], out / "ablation.png")
     print("\n".join(lines))
 
 

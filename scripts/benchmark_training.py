@@ -43,15 +43,16 @@ def plain_loop(root: Path, repo_id: str, batch_size: int, steps: int) -> float:
     n = min(len(ds), batch_size * 8)
     items = [ds[i] for i in range(n)]
     stats = ds.meta.stats
-    lo, hi = (torch.as_tensor(stats[schema.KEY_ACTION][k], dtype=torch.float32) for k in ("min", "max"))
-    mean, std = (
-        torch.as_tensor(stats[schema.KEY_GATE_POSE][k], dtype=torch.float32) for k in ("mean", "std")
-    )
+
+    def min_max(key: str) -> torch.Tensor:  # the policy's normalisation of labels and actions
+        lo, hi = (torch.as_tensor(stats[key][k], dtype=torch.float32) for k in ("min", "max"))
+        return (torch.stack([it[key] for it in items]) - lo) / (hi - lo) * 2 - 1
+
     data = {
         schema.KEY_IMAGE: torch.stack([it[schema.KEY_IMAGE] for it in items]),
-        schema.KEY_GATE_POSE: (torch.stack([it[schema.KEY_GATE_POSE] for it in items]) - mean) / std,
+        schema.KEY_GATE_POSE: min_max(schema.KEY_GATE_POSE),
         schema.KEY_GATE_POSE_VALID: torch.stack([it[schema.KEY_GATE_POSE_VALID] for it in items]),
-        schema.KEY_ACTION: (torch.stack([it[schema.KEY_ACTION] for it in items]) - lo) / (hi - lo) * 2 - 1,
+        schema.KEY_ACTION: min_max(schema.KEY_ACTION),
     }
     policy = build_policy("cmvae").train()
     opt = torch.optim.Adam(policy.get_optim_params(), lr=1e-3)

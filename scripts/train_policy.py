@@ -16,10 +16,13 @@ the ones of the dataset it is trained on.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+
+from fishbot.schema import KEY_IMAGE
 
 
 def lerobot_train(args: list[str]) -> None:
@@ -48,11 +51,14 @@ def main(argv: list[str] | None = None) -> None:
     root = Path(a.dataset_root)
     if not (root / "meta" / "info.json").is_file():
         p.error(f"--dataset_root {root} is not a LeRobot dataset (no meta/info.json)")
-    repo_id = a.repo_id
-    if repo_id is None:
-        import json
-
-        repo_id = json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"]
+    repo_id = a.repo_id or json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"]
+    frames = json.loads((root / "meta" / "info.json").read_text())["features"].get(KEY_IMAGE, {}).get("dtype")
+    if frames == "video":  # see the README's training-throughput table
+        print(
+            f"note: {root} stores its frames as video, which LeRobot decodes at ~3 ms a frame on a CPU; "
+            "a copy recorded with --image_dtype=image loads ~7x faster",
+            flush=True,
+        )
     out = Path(a.output_dir or f"outputs/train/{a.policy_type}")
     common = [
         f"--dataset.repo_id={repo_id}",

@@ -151,18 +151,25 @@ def test_baseline_structures_and_labels():
     assert {n.split(".")[0] for n, x in reg.named_parameters() if x.requires_grad} == {"bc_head"}
 
 
+ENV_EVAL = ["--env.type=fishbot", "--env.task=short", "--eval.n_episodes=1", "--eval.batch_size=1"]
+ENV_EVAL += ["--eval.use_async_envs=false", "--env.episode_length=60"]
+
+
 @pytest.mark.parametrize("policy_type", ["bc_img", "bc_reg", "bc_full"])
 def test_lerobot_train_baselines(smoke_root, tmp_path, lerobot, policy_type):
-    lerobot.train(smoke_root, tmp_path / "train", f"--policy.type={policy_type}")
+    log = lerobot.train(
+        smoke_root, tmp_path / "train", f"--policy.type={policy_type}", "--env_eval_freq=2", *ENV_EVAL
+    ).log
+    assert "Suite overall aggregated" in log  # the in-training env eval (sync envs) ran
     config = tmp_path / "train" / "checkpoints" / "last" / "pretrained_model" / "config.json"
     assert json.loads(config.read_text())["type"] == policy_type
 
 
 def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path, lerobot):
     out = tmp_path / "train"
-    env_eval = ["--env.type=fishbot", "--env.task=short", "--env_eval_freq=4", "--eval.n_episodes=1"]
-    env_eval += ["--eval.batch_size=1", "--eval.use_async_envs=false"]
-    log = lerobot.train(smoke_root, out, "--policy.type=cmvae", *env_eval, steps=4, batch_size=8).log
+    log = lerobot.train(
+        smoke_root, out, "--policy.type=cmvae", "--env_eval_freq=4", *ENV_EVAL, steps=4, batch_size=8
+    ).log
     assert "recon_loss" in log and "gate_loss" in log and "action_loss" in log and "End of training" in log
     assert "Suite overall aggregated" in log  # the in-training env eval ran
     ckpt = out / "checkpoints" / "last" / "pretrained_model"
@@ -231,7 +238,7 @@ def test_new_dataset_stats_cannot_unsettle_a_frozen_encoder():
     def stats(scale):
         return {
             schema.KEY_IMAGE: {"mean": torch.ones(3, 1, 1) * 0.3 * scale, "std": torch.ones(3, 1, 1) * scale},
-            schema.KEY_GATE_POSE: {"mean": torch.zeros(4) + scale, "std": torch.ones(4) * scale},
+            schema.KEY_GATE_POSE: {"min": -torch.ones(4) * scale, "max": torch.ones(4) * scale},
             schema.KEY_ACTION: {"min": -torch.ones(4) * scale, "max": torch.ones(4) * scale},
         }
 

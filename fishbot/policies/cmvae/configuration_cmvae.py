@@ -50,11 +50,14 @@ class CMVAEConfig(PreTrainedConfig):
     normalization_mapping: dict[str, NormalizationMode] = field(
         default_factory=lambda: {
             "VISUAL": NormalizationMode.IDENTITY,  # mapped to [-1, 1] inside the model
-            "STATE": NormalizationMode.MEAN_STD,  # gate-pose label (labelled-frame stats)
+            # Gate-pose label, labelled-frame stats. Not mean/std: ψ is nearly constant on level tracks
+            # (std 0.03 rad), and unit variance would make its noise a quarter of the gate loss.
+            # Min/max maps each component linearly to [-1, 1], as Bonatti's fixed ranges do.
+            "STATE": NormalizationMode.MIN_MAX,
             "ACTION": NormalizationMode.MIN_MAX,  # [-1, 1] per component
         }
     )
-    """Per feature type: images [0, 1] → [-1, 1] in the model; labels mean/std; actions min/max."""
+    """Per feature type: images [0, 1] → [-1, 1] in the model; labels and actions min/max → [-1, 1]."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -97,7 +100,7 @@ class CMVAEConfig(PreTrainedConfig):
                 f"cmvae needs the camera feature '{schema.KEY_IMAGE}' (64×64 RGB); the dataset or env has "
                 f"{sorted(self.input_features)}"
             )
-        # The label flag is read raw in forward(); it must not be mean/std-normalised.
+        # The label flag is read raw in forward(); it must not be normalised.
         self.input_features.pop(schema.KEY_GATE_POSE_VALID, None)
 
 
