@@ -37,12 +37,14 @@ class CMVAEConfig(PreTrainedConfig):
     train_stage: str = "joint"
     """``representation`` (image, gate and KL terms), ``control`` (encoder and decoders frozen, BC loss
     on the latent mean) or ``joint`` (all terms)."""
-    beta: float = 1.0
-    """Weight of the KL term (a correct β-VAE: KL of N(μ, σ²) against N(0, I), log σ² parametrised)."""
+    beta: float = 0.01
+    """Weight of the KL term (a correct β-VAE: KL of N(μ, σ²) against N(0, I), log σ² parametrised),
+    relative to the per-pixel image MSE. 0.01 from ``scripts/ablate_beta.py`` (README): β >= 0.1
+    collapses the posterior, β = 0.001 gives a latent whose gate decoding does not generalise."""
     image_weight: float = 1.0
-    """Weight of the image reconstruction MSE (on [-1, 1] pixels)."""
+    """Weight of the image reconstruction MSE (on [-1, 1] pixels; Bonatti: 1)."""
     gate_weight: float = 1.0
-    """Weight of the gate-pose MSE (labelled frames only)."""
+    """Weight of the gate-pose MSE (labelled frames only; Bonatti: 1, and 0.1 measured worse)."""
     action_weight: float = 1.0
     """Weight of the behaviour-cloning MSE (normalised actions)."""
     optimizer_lr: float = 1e-3
