@@ -1,8 +1,14 @@
 """β (and loss-weight) ablation of the ``cmvae`` policy, trained with the stock ``lerobot-train``.
 
-    python scripts/ablate_beta.py --train_root outputs/datasets/fishbot/paper_train_img \
+    python scripts/ablate_beta.py --train_root outputs/datasets/fishbot/paper_train_scenes \
         --eval_root outputs/datasets/fishbot/paper_val --eval_root outputs/datasets/fishbot/heldout_eval \
-        --betas 1e-4 1e-3 1e-2 1e-1 1 --gate_weights 0.1 10 --gate_beta 1e-2
+        --betas 1e-3 1e-2 1e-1 --gate_weights 0.1 --gate_beta 1e-2 --representation_steps 2200 \
+        --out outputs/ablation_v3
+
+``paper_train_scenes`` is the training recipe with one fish per scene (18 scenes, 19 k frames), stored
+as images: ``fishbot-record --recipe=fishbot_paper_train --repo_id=fishbot/paper_train_scenes --n_fish=1
+--scenes_per_track=3 --random_tracks.scenes=6 --image_dtype=image
+--root=outputs/datasets/fishbot/paper_train_scenes``.
 
 ``paper_val`` is an in-distribution validation set (the training recipe, other seed and tracks):
 ``fishbot-record --recipe=fishbot_paper_train --repo_id=fishbot/paper_val --seed=7
