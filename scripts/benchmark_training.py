@@ -5,13 +5,15 @@ Usage::
     python scripts/benchmark_training.py --root outputs/datasets/fishbot/paper_train \
         --root outputs/datasets/fishbot/paper_train_img [--steps 60] [--torch_threads 1]
 
-* **plain**: frames decoded once into memory, normalised like LeRobot's processor would, then
-  ``policy.forward`` + backward + clip + Adam at the same batch size: no dataloader, no decoding;
+* **plain**: frames decoded once into memory, normalised by the policy's own preprocessor, then
+  ``policy.forward`` + backward + clip + Adam at the same batch size: no dataloader, no decoding; and
+  the same with LeRobot's ``update_policy`` doing the step (is the training step itself slower?);
 * **lerobot-train**: the stock CLI on each ``--root`` (its frame storage, video or image, is read from
   ``meta/info.json``), with 0 and ``--num_workers`` dataloader workers; samples/s are read from its own
   log lines (median after warm-up).
 
-All runs use ``--torch_threads`` compute threads (default: torch's default, here one per core), so
+It also prints what one ``LeRobotDataset`` item costs per storage. All runs use ``--torch_threads``
+compute threads (default: torch's default, here one per core), so
 ``--torch_threads 1`` on a 2-core machine leaves one core free for a dataloader worker, as a
 many-core training machine would. Prints samples/s and the ratio to plain (goal >= 0.8).
 """
@@ -34,40 +36,71 @@ import torch
 from fishbot import schema
 
 
-def plain_loop(root: Path, repo_id: str, batch_size: int, steps: int) -> float:
+def decoded_batch(root: Path, repo_id: str, n: int) -> tuple[dict[str, torch.Tensor], object]:
+    """``n`` frames decoded once and normalised by the policy's own preprocessor, and the policy."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
+    from fishbot.policies.cmvae.processor_cmvae import make_cmvae_pre_post_processors
     from fishbot.policies.cmvae.reference import build_policy
 
     ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
-    n = min(len(ds), batch_size * 8)
-    items = [ds[i] for i in range(n)]
-    stats = ds.meta.stats
-
-    def min_max(key: str) -> torch.Tensor:  # the policy's normalisation of labels and actions
-        lo, hi = (torch.as_tensor(stats[key][k], dtype=torch.float32) for k in ("min", "max"))
-        return (torch.stack([it[key] for it in items]) - lo) / (hi - lo) * 2 - 1
-
-    data = {
-        schema.KEY_IMAGE: torch.stack([it[schema.KEY_IMAGE] for it in items]),
-        schema.KEY_GATE_POSE: min_max(schema.KEY_GATE_POSE),
-        schema.KEY_GATE_POSE_VALID: torch.stack([it[schema.KEY_GATE_POSE_VALID] for it in items]),
-        schema.KEY_ACTION: min_max(schema.KEY_ACTION),
-    }
     policy = build_policy("cmvae").train()
+    preprocessor, _ = make_cmvae_pre_post_processors(policy.config, ds.meta.stats)
+    keys = (schema.KEY_IMAGE, schema.KEY_GATE_POSE, schema.KEY_GATE_POSE_VALID, schema.KEY_ACTION)
+    batch = torch.utils.data.default_collate([ds[i] for i in range(min(len(ds), n))])
+    batch = preprocessor(batch)
+    return {k: batch[k] for k in keys}, policy
+
+
+def plain_loop(root: Path, repo_id: str, batch_size: int, steps: int, via_lerobot_update: bool) -> float:
+    """Samples/s of forward + backward + clip + Adam on decoded tensors; with ``via_lerobot_update``
+    the step is LeRobot's own ``update_policy`` (accelerate-prepared), still without a dataloader."""
+    data, policy = decoded_batch(root, repo_id, batch_size * 8)
+    n = len(data[schema.KEY_ACTION])
     opt = torch.optim.Adam(policy.get_optim_params(), lr=1e-3)
+    if via_lerobot_update:
+        from accelerate import Accelerator
+        from lerobot.scripts.lerobot_train import update_policy
+        from lerobot.utils.logging_utils import AverageMeter, MetricsTracker
+
+        accelerator = Accelerator(cpu=True)
+        policy, opt = accelerator.prepare(policy, opt)
+        meters = {k: AverageMeter(k) for k in ("loss", "grad_norm", "lr", "update_s", "dataloading_s")}
+        tracker = MetricsTracker(batch_size, n, 1, meters)
+
+        def step(batch: dict[str, torch.Tensor]) -> None:
+            update_policy(tracker, policy, batch, opt, 10.0, accelerator=accelerator)
+
+    else:
+
+        def step(batch: dict[str, torch.Tensor]) -> None:
+            loss, _ = policy.forward(batch)
+            opt.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
+            opt.step()
+
     g = torch.Generator().manual_seed(0)
     t0 = None
-    for step in range(steps):
-        if step == 5:
+    for i in range(steps):
+        if i == 5:
             t0 = time.perf_counter()
         idx = torch.randint(0, n, (batch_size,), generator=g)
-        loss, _ = policy.forward({k: v[idx] for k, v in data.items()})
-        opt.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
-        opt.step()
+        step({k: v[idx] for k, v in data.items()})
     return batch_size * (steps - 5) / (time.perf_counter() - t0)
+
+
+def read_ms(root: Path, repo_id: str, n: int = 200) -> float:
+    """Milliseconds LeRobotDataset takes to return one random frame (what each dataloader item costs)."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    idx = torch.randperm(len(ds), generator=torch.Generator().manual_seed(0))[:n].tolist()
+    ds[idx[0]]
+    t0 = time.perf_counter()
+    for i in idx:
+        ds[i]
+    return (time.perf_counter() - t0) / n * 1e3
 
 
 def lerobot_train(root: Path, repo_id: str, batch_size: int, steps: int, workers: int, threads: int) -> float:
@@ -101,9 +134,16 @@ def main() -> None:
     torch.set_num_threads(args.torch_threads)
     roots = [Path(r) for r in args.root]
     repo_ids = [json.loads((r / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"] for r in roots]
-    plain = plain_loop(roots[0], repo_ids[0], args.batch_size, args.steps)
-    rows = []
+    # Best of two rounds each, alternating: the first loop in a process runs slow (warm-up).
+    rates = {False: 0.0, True: 0.0}
+    for _ in range(2):
+        for via in rates:
+            rates[via] = max(rates[via], plain_loop(roots[0], repo_ids[0], args.batch_size, args.steps, via))
+    plain = rates[False]
+    rows = [("plain loop, the step by LeRobot's update_policy", rates[True])]
+    reads = []
     for root, repo_id in zip(roots, repo_ids, strict=True):
+        reads.append(f"{storage(root)} frames: {read_ms(root, repo_id):.2f} ms per LeRobotDataset item")
         for workers in (0, args.num_workers):
             rate = lerobot_train(root, repo_id, args.batch_size, args.steps, workers, args.torch_threads)
             rows.append((f"lerobot-train, {storage(root)} frames, {workers} dataloader workers", rate))
@@ -113,6 +153,7 @@ def main() -> None:
     print(f"| plain PyTorch loop (decoded tensors) | {plain:.0f} | 1.00 |")
     for name, rate in rows:
         print(f"| {name} | {rate:.0f} | {rate / plain:.2f} |")
+    print("\n".join(["", *reads]))
 
 
 if __name__ == "__main__":

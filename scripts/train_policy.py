@@ -55,8 +55,8 @@ def main(argv: list[str] | None = None) -> None:
     frames = json.loads((root / "meta" / "info.json").read_text())["features"].get(KEY_IMAGE, {}).get("dtype")
     if frames == "video":  # see the README's training-throughput table
         print(
-            f"note: {root} stores its frames as video, which LeRobot decodes at ~3 ms a frame on a CPU; "
-            "a copy recorded with --image_dtype=image loads ~7x faster",
+            f"note: {root} stores its frames as video, which LeRobot decodes at 3-4 ms a frame on a CPU; "
+            "a copy recorded with --image_dtype=image loads 5-8x faster (scripts/benchmark_training.py)",
             flush=True,
         )
     out = Path(a.output_dir or f"outputs/train/{a.policy_type}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import os
 import tempfile
@@ -9,7 +10,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from fishbot.envs.school import MOTION_MODES, Randomization
-from fishbot.tracks import TRACKS
+from fishbot.tracks import TRACKS, random_track_spec
+
+# The generator's signature is the one home of the random-track defaults.
+_RANDOM_TRACK_DEFAULTS = {k: p.default for k, p in inspect.signature(random_track_spec).parameters.items()}
 
 
 @dataclass
@@ -18,15 +22,15 @@ class RandomTracksConfig:
 
     scenes: int = 0
     """How many scenes (one random track each) to record."""
-    n_gates: int = 10
+    n_gates: int = _RANDOM_TRACK_DEFAULTS["n_gates"]
     """Gates per random track."""
-    spacing: float = 8.0
+    spacing: float = _RANDOM_TRACK_DEFAULTS["spacing"]
     """Gate spacing along the path (m)."""
-    curvature: float = 0.06
+    curvature: float = _RANDOM_TRACK_DEFAULTS["curvature"]
     """Std of the heading change per metre (rad/m)."""
-    height_noise: float = 0.6
+    height_noise: float = _RANDOM_TRACK_DEFAULTS["height_noise"]
     """Half-range of the gates' z noise (m)."""
-    yaw_noise: float = 0.2
+    yaw_noise: float = _RANDOM_TRACK_DEFAULTS["yaw_noise"]
     """Half-range of the gates' yaw noise (rad)."""
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -41,11 +41,7 @@ def make_plan(config: RecordConfig) -> list[Scene]:
         specs.append(
             random_track_spec(
                 seed=int(rng.integers(2**31)),
-                n_gates=rt.n_gates,
-                spacing=rt.spacing,
-                curvature=rt.curvature,
-                height_noise=rt.height_noise,
-                yaw_noise=rt.yaw_noise,
+                **{k: v for k, v in asdict(rt).items() if k != "scenes"},
             )
         )
     scenes = []

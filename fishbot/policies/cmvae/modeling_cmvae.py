@@ -16,6 +16,7 @@ from __future__ import annotations
 import itertools
 from typing import Any
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 from lerobot.policies.pretrained import PreTrainedPolicy
@@ -179,7 +180,7 @@ class CMVAEPolicy(PreTrainedPolicy):
                 f"has no '{schema.KEY_GATE_POSE}' feature; {fix}"
             )
         valid = (meta.stats or {}).get(schema.KEY_GATE_POSE_VALID, {}).get("max")
-        if valid is not None and float(valid.max() if hasattr(valid, "max") else valid) <= 0:
+        if valid is not None and float(np.max(valid)) <= 0:
             raise ValueError(
                 f"{cfg.type} with train_stage={cfg.train_stage!r} trains the gate decoder, but no frame of "
                 f"the dataset is labelled ('{schema.KEY_GATE_POSE_VALID}' is 0 everywhere); {fix}"
