@@ -23,6 +23,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 
+from fishbot.geometry import gate_frames, track_polyline, track_progress
 from fishbot.tracks import Track
 
 GATE_COLOR = "tab:red"
@@ -43,50 +44,6 @@ def fish_color_rgb255(i: int) -> tuple[int, int, int]:
 
 
 # --- trajectory plot ---------------------------------------------------------------------------------
-def track_polyline(track: Track) -> tuple[np.ndarray, np.ndarray]:
-    """The start and the gate passages in sequence order, and their cumulative xy arc length.
-
-    Returns:
-        ``(points (K+1, 3), arc (K+1,))`` with ``arc[0] = 0`` at the start.
-    """
-    pts = np.vstack([track.start_pos[None], track.gate_pos[track.sequence]])
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1))])
-    return pts, arc
-
-
-def track_progress(track: Track, xy: np.ndarray, window: int = 2) -> np.ndarray:
-    """Progress (m along the start → gate polyline) of each point of a trajectory.
-
-    The projection is tracked monotonically through the segments (at most ``window`` segments
-    ahead of the current one), so laps of the circle are told apart.
-
-    Args:
-        track: the track.
-        xy: (T, 2) or (T, 3) positions in time order.
-        window: how many segments ahead of the current one each point may project onto.
-
-    Returns:
-        (T,) progress in metres.
-    """
-    pts, arc = track_polyline(track)
-    a, b = pts[:-1, :2], pts[1:, :2]
-    seg = b - a
-    seglen2 = np.maximum((seg**2).sum(axis=1), 1e-12)
-    n_seg = len(seg)
-    out = np.zeros(len(xy))
-    cur = 0
-    for t, p in enumerate(np.asarray(xy, dtype=np.float64)[:, :2]):
-        best, best_d, best_s = cur, math.inf, 0.0
-        for k in range(cur, min(cur + window + 1, n_seg)):
-            s = float(np.clip(np.dot(p - a[k], seg[k]) / seglen2[k], 0.0, 1.0))
-            d = float(np.linalg.norm(a[k] + s * seg[k] - p))
-            if d < best_d - 1e-9:
-                best, best_d, best_s = k, d, s
-        cur = best
-        out[t] = arc[best] + best_s * math.sqrt(seglen2[best])
-    return out
-
-
 def plot_trajectories(
     track: Track,
     trajectories: Sequence[np.ndarray | Sequence[Sequence[float]]],
@@ -264,8 +221,8 @@ class TrackMap:
             self.zoom_corner = self._emptiest_corner()
         elif not self.zoom_px:
             self.zoom_corner = (0, 0)
-        self.normals = np.stack([np.cos(track.gate_yaw), np.sin(track.gate_yaw)], axis=1)
-        self.lefts = np.stack([-np.sin(track.gate_yaw), np.cos(track.gate_yaw)], axis=1)
+        normals, lefts = gate_frames(track)
+        self.normals, self.lefts = normals[:, :2], lefts[:, :2]
         self.background = np.empty((self.height, self.width, 3), dtype=np.uint8)
         self.background[:] = self.BG
         step = 10.0 if max(extent) > 40 else 5.0

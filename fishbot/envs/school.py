@@ -14,12 +14,13 @@ import mujoco
 import numpy as np
 
 from fishbot import schema
-from fishbot.envs.task import GateTracker, TaskParams, gate_pose_label
+from fishbot.envs.task import GateTracker, TaskParams
+from fishbot.geometry import gate_pose_label, path_length
 from fishbot.sim import kinematics
 from fishbot.sim import scene as sc
 from fishbot.sim.controller import MotionController
 from fishbot.sim.physics import FishPhysics
-from fishbot.tracks import GateSize, Track, TrackSpec, build_track, get_track_spec, with_gate_size
+from fishbot.tracks import GateSize, TrackSpec, build_track, get_track_spec, with_gate_size
 
 MOTION_MODES = ("kinematic", "dynamic")
 ATTITUDE_GAIN_KINEMATIC = 2.0
@@ -54,12 +55,6 @@ class Randomization:
     """Half-range of the start-position jitter (m); below half the lane gap, so fish never overlap."""
     start_yaw: float = 0.15
     """Half-range of the start-heading jitter (rad)."""
-
-
-def path_length(track: Track) -> float:
-    """Length of the polyline start → gates in sequence order (m)."""
-    pts = np.vstack([track.start_pos[None], track.gate_pos[track.sequence]])
-    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
 
 
 class FishSchool:

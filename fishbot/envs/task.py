@@ -1,4 +1,4 @@
-"""Task logic over the physics: gate passing, collisions, progress, the gate-pose label.
+"""Task logic over the physics: gate passing, collisions, progress.
 
 None of it touches MuJoCo, so the gate rules are unit-tested with hand-made positions
 (``tests/envs/test_task.py``). The per-step tracker works fish by fish in scalar Python: a school has
@@ -11,17 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fishbot.sim.kinematics import wrap_angle
+from fishbot.geometry import gate_frames
 from fishbot.tracks import Track
 
 PASS, MISS, NONE = 1, -1, 0
-
-
-def gate_frames(track: Track) -> tuple[np.ndarray, np.ndarray]:
-    """Unit passage normals and left vectors (n_gates, 3) of the gates (horizontal)."""
-    c, s = np.cos(track.gate_yaw), np.sin(track.gate_yaw)
-    z = np.zeros_like(c)
-    return np.stack([c, s, z], axis=1), np.stack([-s, c, z], axis=1)
 
 
 def crossing(
@@ -71,39 +64,6 @@ def plane_crossing(
     """:func:`crossing` for each row of (N, 3) arrays; returns (N,) int."""
     rows = zip(prev.tolist(), new.tolist(), centre.tolist(), normal.tolist(), left.tolist(), strict=True)
     return np.array([crossing(*r, half_width, half_height, miss_window) for r in rows], dtype=np.int64)
-
-
-def gate_pose_label(
-    fish_pos: np.ndarray,
-    fish_rot: np.ndarray,
-    fish_yaw: np.ndarray,
-    gate_pos: np.ndarray,
-    gate_yaw: np.ndarray,
-) -> np.ndarray:
-    """Gate-pose label [r, θ, ψ, φ_rel] (N, 4) of each fish's next gate, in its body frame.
-
-    Bonatti et al. 2020's spherical convention, in fishbot's body frame (x forward, y left, z up):
-    ``r`` distance (m); ``θ = atan2(y, x)`` azimuth (positive: gate to the left); ``ψ = acos(z / r)``
-    polar angle from the body z axis (π/2: level, < π/2: gate above); ``φ_rel`` the gate's yaw minus
-    the fish's yaw with the gate yaw taken in AirSim's gate-frame convention (the frame's x axis along
-    the crossbar, i.e. passage heading − π/2), so a squarely faced gate has ``φ_rel = −π/2``, the
-    middle of Bonatti's range [−π, 0].
-    """
-    d = np.einsum("nji,nj->ni", fish_rot, gate_pos - fish_pos)  # R^T (g - p): body frame
-    r = np.linalg.norm(d, axis=1)
-    theta = np.arctan2(d[:, 1], d[:, 0])
-    psi = np.arccos(np.clip(d[:, 2] / np.maximum(r, 1e-9), -1.0, 1.0))
-    phi_rel = wrap_angle(gate_yaw - fish_yaw) - np.pi / 2
-    return np.stack([r, theta, psi, phi_rel], axis=1).astype(np.float32)
-
-
-def gate_point_from_label(label: np.ndarray) -> np.ndarray:
-    """Inverse of the label's position part: the gate centre (…, 3) in the body frame from
-    ``[r, θ, ψ, …]`` (…, ≥3)."""
-    r, theta, psi = label[..., 0], label[..., 1], label[..., 2]
-    return np.stack(
-        [r * np.sin(psi) * np.cos(theta), r * np.sin(psi) * np.sin(theta), r * np.cos(psi)], axis=-1
-    )
 
 
 @dataclass

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fishbot import schema
-from fishbot.envs.task import gate_frames
+from fishbot.geometry import gate_frames
 from fishbot.sim.kinematics import wrap_angle
 from fishbot.tracks import Track
 

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from fishbot import schema
-from fishbot.envs.task import gate_point_from_label
+from fishbot.geometry import gate_point_from_label
 from fishbot.sim.scene import SceneConfig
 
 SCALE = 4

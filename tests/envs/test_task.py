@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from fishbot.envs.task import MISS, NONE, PASS, gate_pose_label, plane_crossing
+from fishbot.envs.task import MISS, NONE, PASS, plane_crossing
+from fishbot.geometry import gate_pose_label
 from fishbot.sim.kinematics import rotation_S
 
 # One gate at the origin, passage along +x, opening 1.6 × 1.2 m.
@@ -62,7 +63,7 @@ def test_gate_pose_label_conventions():
 
 
 def test_gate_point_from_label_inverts_the_label():
-    from fishbot.envs.task import gate_point_from_label
+    from fishbot.geometry import gate_point_from_label
 
     rng = np.random.default_rng(4)
     fish = rng.uniform(-5, 5, size=(20, 3))

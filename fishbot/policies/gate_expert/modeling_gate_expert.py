@@ -10,8 +10,8 @@ import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 
 from fishbot import schema
-from fishbot.envs.task import gate_point_from_label
 from fishbot.expert.gate_expert import ExpertParams, rate_limit, steering_law
+from fishbot.geometry import gate_point_from_label
 from fishbot.policies.gate_expert.configuration_gate_expert import GateExpertConfig
 
 
