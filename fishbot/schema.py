@@ -1,6 +1,6 @@
 """The one home of fishbot's action/state schema and LeRobot feature keys.
 
-The env's spaces, the expert, the coming recorder and the policies all read these; nothing else
+The env's spaces, the expert, the recorder and the policies all read these; nothing else
 restates them.
 """
 
@@ -33,7 +33,12 @@ KEY_IMAGE = "observation.images.fpv"
 KEY_STATE = "observation.state"
 KEY_GATE_POSE = "observation.gate_pose"
 KEY_ACTION = "action"
-ENV_KEY_IMAGE = "pixels/fpv"
+ENV_KEY_PIXELS = "pixels"
+"""Env observation key of the camera dict (gymnasium pixel-observation convention)."""
+ENV_CAMERA = "fpv"
+"""Name of the first-person camera inside ``obs[ENV_KEY_PIXELS]``."""
+ENV_KEY_IMAGE = f"{ENV_KEY_PIXELS}/{ENV_CAMERA}"
+"""The env-side image key as LeRobot's ``features_map`` spells it (nested dict path)."""
 ENV_KEY_STATE = "agent_pos"
 ENV_KEY_GATE_POSE = "gate_pose"
 KEY_GATE_POSE_VALID = "observation.gate_pose_valid"
@@ -42,8 +47,14 @@ KEY_REWARD = "next.reward"
 KEY_DONE = "next.done"
 
 
+FPV_HEIGHT = 64
+"""Default FPV image height (pixels): Bonatti et al.'s CM-VAE input size."""
+FPV_WIDTH = 64
+"""Default FPV image width (pixels)."""
+
+
 def dataset_features(
-    fpv_height: int = 64, fpv_width: int = 64, image_dtype: str = "video"
+    fpv_height: int = FPV_HEIGHT, fpv_width: int = FPV_WIDTH, image_dtype: str = "video"
 ) -> dict[str, dict]:
     """The LeRobot feature schema of every fishbot dataset (the recorder writes exactly this).
 

@@ -253,6 +253,9 @@ TRACKS: dict[str, TrackSpec] = {
 
 PAPER_TRACKS = tuple(name for name, s in TRACKS.items() if "paper" in s.tags)
 
+DEFAULT_TRACK = "noisy_s_curve"
+"""The track an env, a recording or an eval uses when none is named: the paper's benchmark (Table 1)."""
+
 
 def get_track_spec(name: str) -> TrackSpec:
     """Look a track up by name, with a clear error listing the valid names."""
