@@ -1,42 +1,22 @@
 """``fishbot-record``: the privileged expert's rollouts as a LeRobot v3 dataset.
 
-    fishbot-record --recipe=smoke --root=outputs/datasets/smoke      # a recipe from datasets/
+    fishbot-record --recipe=fishbot_smoke --root=outputs/datasets/smoke  # a shipped recipe (fishbot/recipes/)
     fishbot-record --tracks='[straight,circle]' --scenes_per_track=2 --n_fish=3 --repo_id=me/fish
     fishbot-record --help                                             # every field, documented
 
-``--recipe=<name or path>`` loads ``datasets/<name>/recipe.yaml``; flags given next to it override it.
+``--recipe=<name or path>`` loads a shipped recipe (``fishbot/recipes/<name>.yaml``) or a config file;
+flags given next to it override it.
 """
 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import draccus
 
 from fishbot.logs import quiet_third_party_logs
+from fishbot.recipes import recipe_path
 from fishbot.recording.configuration import RecordConfig
-
-DATASETS_DIR = Path(__file__).resolve().parents[2] / "datasets"
-
-
-def recipe_path(recipe: str) -> Path:
-    """The recipe file of a name (``datasets/<name>/recipe.yaml``) or a path."""
-    p = Path(recipe)
-    for candidate in (
-        p,
-        p / "recipe.yaml",
-        DATASETS_DIR / recipe / "recipe.yaml",
-        Path("datasets") / recipe / "recipe.yaml",
-    ):
-        if candidate.is_file():
-            return candidate
-    known = (
-        sorted(d.name for d in DATASETS_DIR.iterdir() if (d / "recipe.yaml").is_file())
-        if DATASETS_DIR.is_dir()
-        else []
-    )
-    raise ValueError(f"no recipe {recipe!r}: expected datasets/<name>/recipe.yaml; known recipes: {known}")
 
 
 def parse_args(argv: list[str]) -> RecordConfig:

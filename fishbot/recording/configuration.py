@@ -1,4 +1,4 @@
-"""``RecordConfig``: what ``fishbot-record`` records (a recipe file in ``datasets/`` is one of these)."""
+"""``RecordConfig``: what ``fishbot-record`` records (a recipe in ``fishbot/recipes/`` is one of these)."""
 
 from __future__ import annotations
 
@@ -62,8 +62,8 @@ class RecordConfig:
     root: str | None = None
     """Local dataset folder; default ``outputs/datasets/<repo_id>``. Must not exist unless ``resume``."""
     recipe: str | None = None
-    """A recipe in ``datasets/`` (name or path of its ``recipe.yaml``); its fields are the defaults and
-    any other flag given here overrides them."""
+    """A shipped recipe's name (``fishbot/recipes/<name>.yaml``) or a config file's path; its fields are
+    the defaults and any other flag given here overrides them."""
     tracks: list[str] = field(default_factory=lambda: ["noisy_s_curve"])
     """Named tracks (fishbot.tracks.TRACKS) to record."""
     scenes_per_track: int = 1

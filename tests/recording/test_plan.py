@@ -1,11 +1,15 @@
 """Recipes parse, validate and expand into the same scene plan every time."""
 
+from pathlib import Path
+
 import pytest
 
-from fishbot.cli.record import DATASETS_DIR, parse_args
+from fishbot.cli.record import parse_args
+from fishbot.recipes import recipe_names
 from fishbot.recording.plan import make_plan
 
-RECIPES = sorted(p.parent.name for p in DATASETS_DIR.glob("*/recipe.yaml"))
+RECIPES = recipe_names()
+DATASETS_DIR = Path(__file__).resolve().parents[2] / "datasets"
 
 
 def test_the_standard_recipes_exist():
@@ -47,3 +51,12 @@ def test_recipe_by_path(tmp_path):
     config = parse_args([f"--recipe={recipe}"])
     assert config.repo_id == "me/fish"
     assert [s.track.name for s in make_plan(config)] == ["straight"] * 3
+
+
+def test_a_recipe_path_still_works(tmp_path):
+    recipe = tmp_path / "mine.yaml"
+    recipe.write_text("repo_id: me/fish\ntracks: [short]\nn_fish: 2\n")
+    config = parse_args([f"--recipe={recipe}"])
+    assert (config.repo_id, config.tracks, config.n_fish) == ("me/fish", ["short"], 2)
+    with pytest.raises(ValueError, match="fishbot_smoke"):
+        parse_args(["--recipe=no_such_recipe"])
