@@ -103,3 +103,39 @@ def test_unknown_track_and_bad_generator_args():
     with pytest.raises(ValueError, match="n_gates must be an integer >= 1"):
         random_track_spec(seed=0, n_gates=0)
     assert isinstance(TRACKS["short"], TrackSpec)
+
+
+def test_a_new_track_needs_only_its_registry_entry(monkeypatch, tmp_path):
+    """Adding a track touches one file (``fishbot/tracks.py``): a throwaway entry, put into the registry
+    here rather than in the file, is at once an env task, a recorder track and a LeRobot env task."""
+    import gymnasium as gym
+    from lerobot.envs.factory import make_env
+
+    import fishbot.envs  # noqa: F401  (registers the gym id)
+    from fishbot.cli.record import parse_args
+    from fishbot.envs.configs import FishbotEnv
+    from fishbot.expert.gate_expert import GateExpert
+    from fishbot.recording.plan import make_plan
+
+    spec = TrackSpec("throwaway_zigzag", "s_curve", n_gates=4, length=24.0, amplitude=2.0, seed=5)
+    monkeypatch.setitem(TRACKS, spec.name, spec)
+
+    env = gym.make_vec("fishbot/FishGates-v0", num_envs=2, vectorization_mode="vector_entry_point", task=spec.name, n_fish=2)
+    _, info = env.reset(seed=0)
+    expert = GateExpert.for_env(env)
+    done = np.zeros(2, dtype=bool)
+    while not done.all():
+        _, _, terminated, truncated, info = env.step(expert.act(info["fish_pose"], info["target_gate"]))
+        done |= terminated | truncated
+    env.close()
+    assert list(info["gates_passed"]) == [4, 4]
+
+    config = parse_args([f"--tracks=[{spec.name}]", "--n_fish=2", f"--root={tmp_path / 'ds'}"])
+    config.validate()
+    assert [s.track for s in make_plan(config)] == [spec]
+
+    envs = make_env(FishbotEnv(task=spec.name, n_fish=2), n_envs=1)  # what lerobot-eval builds
+    (vec,) = (v for suite in envs.values() for v in suite.values())
+    vec.reset(seed=0)
+    assert vec.school.track.spec == spec
+    vec.close()
