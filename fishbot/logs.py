@@ -6,8 +6,11 @@ import logging
 
 
 def quiet_third_party_logs() -> None:
-    """Silence known-harmless noise: LeRobot's torchcodec fallback traceback (this machine has no
-    system FFmpeg; PyAV decodes) and FFmpeg's per-file encoder statistics."""
+    """Silence known-harmless noise from the libraries fishbot drives.
+
+    LeRobot logs a traceback when torchcodec cannot load (without system FFmpeg libraries it falls
+    back to PyAV, which decodes fine); FFmpeg prints encoder statistics for every file it writes.
+    """
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger("lerobot.utils.import_utils").setLevel(logging.ERROR)
     import av

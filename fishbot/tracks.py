@@ -176,6 +176,8 @@ def build_track(spec: TrackSpec) -> Track:
     rng = np.random.default_rng(spec.seed)
     n = int(spec.n_gates)
     d0 = spec.first_gate_distance
+    start: np.ndarray
+    heading: np.ndarray
     if spec.kind == "circle":
         # Centre at the origin, gates evenly spaced counter-clockwise; the fish starts at the centre
         # (paper §3.2) facing a point 5 m before the first gate on its axis, so it swings onto the
@@ -199,9 +201,9 @@ def build_track(spec: TrackSpec) -> Track:
             heading = np.arctan(spec.amplitude * 2 * np.pi / X * np.cos(2 * np.pi * x_approx / X))
         else:  # random
             # Heading random walk: smooth curvature noise, low-pass filtered over ~5 m.
-            k = rng.normal(0.0, spec.curvature, size=len(s))
+            noise = rng.normal(0.0, spec.curvature, size=len(s))
             win = max(1, int(5.0 / ds))
-            k = np.convolve(k, np.ones(win) / win, mode="same") * math.sqrt(win)
+            k = np.convolve(noise, np.ones(win) / win, mode="same") * math.sqrt(win)
             heading = np.cumsum(k) * ds
             heading -= heading[0]
         pts = np.zeros((len(s), 3))
