@@ -1,0 +1,1 @@
+"""``--policy.type=cmvae``: see ``configuration_cmvae.py``."""

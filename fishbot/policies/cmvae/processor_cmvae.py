@@ -6,24 +6,17 @@ from typing import Any
 
 from lerobot.processor import make_default_pre_post_processors
 
-from fishbot.policies.cmvae.configuration_cmvae import BCFullConfig, BCImgConfig, BCRegConfig, CMVAEConfig
+from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
 
 
 def make_cmvae_pre_post_processors(config: CMVAEConfig, dataset_stats: dict | None = None) -> Any:
-    """Rename → batch → device → normalise; unnormalise → cpu."""
-    return make_default_pre_post_processors(config, dataset_stats)
+    """Rename → batch → device → normalise; unnormalise → cpu.
 
+    Args:
+        config: the policy config.
+        dataset_stats: the training set's statistics.
 
-def make_bc_img_pre_post_processors(config: BCImgConfig, dataset_stats: dict | None = None) -> Any:
-    """As for ``cmvae``."""
-    return make_default_pre_post_processors(config, dataset_stats)
-
-
-def make_bc_reg_pre_post_processors(config: BCRegConfig, dataset_stats: dict | None = None) -> Any:
-    """As for ``cmvae``."""
-    return make_default_pre_post_processors(config, dataset_stats)
-
-
-def make_bc_full_pre_post_processors(config: BCFullConfig, dataset_stats: dict | None = None) -> Any:
-    """As for ``cmvae``."""
+    Returns:
+        The pre- and post-processor pipelines.
+    """
     return make_default_pre_post_processors(config, dataset_stats)

@@ -1,0 +1,1 @@
+"""``--policy.type=gate_expert``: see ``configuration_gate_expert.py``."""

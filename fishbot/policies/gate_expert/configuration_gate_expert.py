@@ -33,23 +33,29 @@ class GateExpertConfig(PreTrainedConfig):
 
     @property
     def observation_delta_indices(self) -> None:
+        """Single frame: no observation history."""
         return None
 
     @property
     def action_delta_indices(self) -> None:
+        """One action per step: no chunk."""
         return None
 
     @property
     def reward_delta_indices(self) -> None:
+        """Rewards are not read."""
         return None
 
     def get_optimizer_preset(self) -> AdamConfig:
+        """Returns: a zero-rate Adam (LeRobot asks for one; there is nothing to optimise)."""
         return AdamConfig(lr=0.0)
 
     def get_scheduler_preset(self) -> None:
+        """Returns: None."""
         return None
 
     def validate_features(self) -> None:
+        """Raises: ValueError: the env does not provide the gate-pose label."""
         if schema.KEY_GATE_POSE not in self.input_features:
             raise ValueError(
                 f"gate_expert steers on '{schema.KEY_GATE_POSE}', which the env does not provide; "

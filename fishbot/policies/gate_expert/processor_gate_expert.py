@@ -10,5 +10,13 @@ from fishbot.policies.gate_expert.configuration_gate_expert import GateExpertCon
 
 
 def make_gate_expert_pre_post_processors(config: GateExpertConfig, dataset_stats: dict | None = None) -> Any:
-    """Rename → batch → device → (identity) normalise; unnormalise → cpu."""
+    """Rename → batch → device → (identity) normalise; unnormalise → cpu.
+
+    Args:
+        config: the policy config.
+        dataset_stats: unused by identity normalisation.
+
+    Returns:
+        The pre- and post-processor pipelines.
+    """
     return make_default_pre_post_processors(config, dataset_stats)

@@ -1,0 +1,1 @@
+"""``--policy.type=bc_full``: see ``configuration_bc_full.py``."""

@@ -1,0 +1,1 @@
+"""``--policy.type=bc_img``: see ``configuration_bc_img.py``."""

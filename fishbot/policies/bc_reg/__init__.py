@@ -1,0 +1,1 @@
+"""``--policy.type=bc_reg``: see ``configuration_bc_reg.py``."""

@@ -1,0 +1,166 @@
+"""Config fields and LeRobot hooks shared by fishbot's image policies, and the ``config.json`` migration.
+
+Three unregistered bases, each adding only what its types use: :class:`ImagePolicyConfig` (every image
+policy: the DroNet trunk, the optimiser, normalisation), :class:`StagedPolicyConfig` (a representation
+plus a behaviour-cloning head, trained in stages) and :class:`VAEPolicyConfig` (a latent with an image
+decoder and a KL term).
+
+Checkpoints written before each policy type had its own config class hold every field of every type
+in their ``config.json``, and LeRobot decodes ``config.json`` strictly (an unknown field is a
+``DecodingError``). Each config therefore lists in ``legacy_fields`` the old fields its type never
+read; they are dropped when a ``config.json`` (``--policy.path``, ``from_pretrained``) is decoded, so
+such a checkpoint loads unchanged and acts the same. A resumed run (``--resume`` with an old
+``train_config.json``) is decoded by LeRobot without this hook and still refuses them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import draccus
+from draccus.parsers.decoding import decode_dataclass
+from lerobot.configs import NormalizationMode, PreTrainedConfig
+from lerobot.optim.optimizers import AdamConfig
+
+from fishbot import schema
+
+TRAIN_STAGES = ("representation", "control", "joint")
+
+
+@dataclass
+class ImagePolicyConfig(PreTrainedConfig):
+    """Fields and LeRobot hooks of every fishbot image policy (a base, not a ``--policy.type``)."""
+
+    legacy_fields: ClassVar[tuple[str, ...]] = ()
+    """Fields an older ``config.json`` of this type may hold that the type never read; dropped on load."""
+
+    encoder_channels: tuple[int, int, int] = (32, 64, 128)
+    """Channels of DroNet's three residual blocks."""
+    optimizer_lr: float = 1e-3
+    """Adam learning rate."""
+    normalization_mapping: dict[str, NormalizationMode] = field(
+        default_factory=lambda: {
+            "VISUAL": NormalizationMode.IDENTITY,  # mapped to [-1, 1] inside the model
+            # Gate-pose label, labelled-frame stats. Not mean/std: ψ is nearly constant on level tracks
+            # (std 0.03 rad), and unit variance would make its noise a quarter of the gate loss.
+            # Min/max maps each component linearly to [-1, 1], as Bonatti's fixed ranges do.
+            "STATE": NormalizationMode.MIN_MAX,
+            "ACTION": NormalizationMode.MIN_MAX,  # [-1, 1] per component
+        }
+    )
+    """Per feature type: images [0, 1] → [-1, 1] in the model; labels and actions min/max → [-1, 1]."""
+
+    @property
+    def needs_gate_labels(self) -> bool:
+        """Whether training this config needs gate-pose labels in the dataset."""
+        return False
+
+    @property
+    def observation_delta_indices(self) -> None:
+        """Single frame: no observation history."""
+        return None
+
+    @property
+    def action_delta_indices(self) -> None:
+        """One action per step: no chunk."""
+        return None
+
+    @property
+    def reward_delta_indices(self) -> None:
+        """Rewards are not read."""
+        return None
+
+    def get_optimizer_preset(self) -> AdamConfig:
+        """Returns: Adam at ``optimizer_lr``."""
+        return AdamConfig(lr=self.optimizer_lr)
+
+    def get_scheduler_preset(self) -> None:
+        """Returns: None (a constant learning rate)."""
+        return None
+
+    def validate_features(self) -> None:
+        """Require the camera and drop the label flag, which ``forward`` reads raw (never normalised).
+
+        Raises:
+            ValueError: the dataset or env has no ``observation.images.fpv``.
+        """
+        if schema.KEY_IMAGE not in self.input_features:
+            raise ValueError(
+                f"{self.type} needs the camera feature '{schema.KEY_IMAGE}' (64×64 RGB); the dataset or env "
+                f"has {sorted(self.input_features)}"
+            )
+        self.input_features.pop(schema.KEY_GATE_POSE_VALID, None)
+
+
+@dataclass
+class StagedPolicyConfig(ImagePolicyConfig):
+    """An image representation plus a behaviour-cloning head, trained in stages (a base)."""
+
+    bc_hidden: tuple[int, ...] = (256, 16)
+    """Hidden sizes of the behaviour-cloning head (Bonatti: 256 → 16 → 4)."""
+    train_stage: str = "joint"
+    """``representation`` (the representation's loss terms), ``control`` (representation frozen, BC
+    loss only) or ``joint`` (all terms; the BC gradient shapes the representation too)."""
+    action_weight: float = 1.0
+    """Weight of the behaviour-cloning MSE (normalised actions)."""
+
+    def __post_init__(self) -> None:
+        """Raises: ValueError: an unknown ``train_stage``."""
+        super().__post_init__()
+        if self.train_stage not in TRAIN_STAGES:
+            raise ValueError(f"policy.train_stage must be one of {TRAIN_STAGES}, got {self.train_stage!r}")
+
+    @property
+    def trains_representation(self) -> bool:
+        """Whether this stage trains the representation's own loss terms."""
+        return self.train_stage in ("representation", "joint")
+
+
+@dataclass
+class VAEPolicyConfig(StagedPolicyConfig):
+    """A variational latent with an image decoder and a β-weighted KL term (a base)."""
+
+    n_z: int = 10
+    """Latent size (Bonatti: 10)."""
+    beta: float = 0.01
+    """Weight of the KL term (a correct β-VAE: KL of N(μ, σ²) against N(0, I), log σ² parametrised),
+    relative to the per-pixel image MSE. 0.01 from ``scripts/ablate_beta.py``: β >= 0.1 collapses the
+    posterior, β = 0.001 gives a latent whose gate decoding does not generalise."""
+    image_weight: float = 1.0
+    """Weight of the image reconstruction MSE (on [-1, 1] pixels; Bonatti: 1)."""
+
+    @property
+    def min_n_z(self) -> int:
+        """The smallest latent this config can decode."""
+        return 1
+
+    def __post_init__(self) -> None:
+        """Raises: ValueError: ``n_z`` too small for this type."""
+        super().__post_init__()
+        if self.n_z < self.min_n_z:
+            raise ValueError(f"policy.n_z must be >= {self.min_n_z}, got {self.n_z}")
+
+
+def _decode_without_legacy_fields(
+    cls: type[ImagePolicyConfig], raw: Any, path: Sequence[str] = ()
+) -> ImagePolicyConfig:
+    """Draccus decoder of every :class:`ImagePolicyConfig` subclass.
+
+    Drops ``cls.legacy_fields``, then decodes as draccus does by default (strict about every other field).
+
+    Args:
+        cls: the config class being decoded.
+        raw: the parsed ``config.json`` (merged with CLI overrides).
+        path: where in the enclosing config this one sits (for error messages).
+
+    Returns:
+        The config.
+    """
+    if isinstance(raw, dict):
+        raw = {k: v for k, v in raw.items() if k not in cls.legacy_fields}
+    return decode_dataclass(cls, raw, path)
+
+
+draccus.decode.register(ImagePolicyConfig, _decode_without_legacy_fields, include_subclasses=True)

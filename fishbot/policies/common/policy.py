@@ -1,0 +1,217 @@
+"""Policy plumbing shared by fishbot's image policies.
+
+The checks every ``__init__`` makes, and staged training (freezing, the stage's loss terms) around a
+per-type representation.
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from lerobot.policies.pretrained import PreTrainedPolicy
+from torch import Tensor, nn
+
+from fishbot import schema
+from fishbot.policies.common.config import ImagePolicyConfig, StagedPolicyConfig, VAEPolicyConfig
+from fishbot.policies.common.modules import image_input, kl_divergence
+
+LossTerms = dict[str, tuple[float, Tensor]]
+"""Named loss terms, each ``(weight, value)``; the loss is their weighted sum, in order."""
+
+
+class ImagePolicy(PreTrainedPolicy):
+    """Base of fishbot's image policies (not a ``--policy.type``).
+
+    LeRobot requires ``config_class`` and ``name`` on every subclass, so the base sets its own.
+
+    Args:
+        config: the policy's config, of exactly ``config_class``.
+        **kwargs: ``dataset_meta`` (passed by ``lerobot-train``) is checked for gate labels when the
+            config's stage needs them; the rest is ignored.
+    """
+
+    config_class = ImagePolicyConfig
+    name = "fishbot_image_policy"
+    config: ImagePolicyConfig
+
+    def __init__(self, config: ImagePolicyConfig, **kwargs: Any) -> None:
+        # A checkpoint of one type must not load silently as another with the same weight names.
+        if type(config) is not self.config_class:
+            raise ValueError(
+                f"{type(self).__name__} got a '{config.type}' config; load that checkpoint with its own "
+                f"policy class (or let --policy.path pick it), not as '{self.name}'"
+            )
+        super().__init__(config)
+        config.validate_features()
+        self.config = config
+        if kwargs.get("dataset_meta") is not None:
+            check_gate_labels(config, kwargs["dataset_meta"])
+
+    @property
+    def image_hw(self) -> tuple[int, int]:
+        """Height and width of the camera feature."""
+        h, w = self.config.input_features[schema.KEY_IMAGE].shape[1:]
+        return h, w
+
+    @property
+    def action_dim(self) -> int:
+        """Size of the action feature."""
+        return self.config.output_features[schema.KEY_ACTION].shape[0]
+
+    def get_optim_params(self) -> list[Tensor]:
+        """Returns: the parameters this stage trains."""
+        return [p for p in self.parameters() if p.requires_grad]
+
+    def reset(self) -> None:
+        """Stateless: nothing to clear between episodes."""
+
+    def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
+        """Args: batch: a preprocessed batch. Returns: (B, 1, action_dim), one step."""
+        return self.select_action(batch)[:, None]
+
+
+class StagedPolicy(ImagePolicy):
+    """Base of the policies with a representation and a behaviour-cloning head, trained in stages.
+
+    The representation is ``encoder`` plus any decoders; ``bc_head`` reads the encoder's first output.
+    ``config.train_stage`` decides what trains.
+
+    A subclass builds its modules, then calls :meth:`apply_stage`, and implements
+    :meth:`representation_loss`.
+    """
+
+    config_class = StagedPolicyConfig
+    config: StagedPolicyConfig
+    encoder: nn.Module
+    bc_head: nn.Module
+
+    REPRESENTATION = ("encoder", "image_decoder", "gate_decoder")
+    """Attribute names of the modules ``control`` freezes (those a type has)."""
+
+    def apply_stage(self) -> None:
+        """Freeze what ``config.train_stage`` does not train."""
+        frozen = self.config.train_stage == "control"
+        for name in self.REPRESENTATION:
+            if (module := getattr(self, name, None)) is not None:
+                module.requires_grad_(not frozen)
+        self.bc_head.requires_grad_(self.config.train_stage != "representation")
+
+    def train(self, mode: bool = True) -> StagedPolicy:
+        """``nn.Module.train``, keeping a frozen encoder in eval mode (its BatchNorm statistics fixed).
+
+        Args:
+            mode: training (True) or eval mode.
+
+        Returns:
+            self.
+        """
+        super().train(mode)
+        if self.config.train_stage == "control":
+            self.encoder.eval()
+        return self
+
+    @abc.abstractmethod
+    def representation_loss(self, x: Tensor, batch: dict[str, Tensor]) -> tuple[Tensor, LossTerms]:
+        """The representation's forward pass and loss terms.
+
+        Args:
+            x: the image in [-1, 1].
+            batch: the training batch (labels, flags).
+
+        Returns:
+            What the behaviour-cloning head reads (B, ·), and the named loss terms.
+        """
+
+    @torch.no_grad()
+    def select_action(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
+        """Args: batch: a preprocessed batch (only the image is read). Returns: (B, action_dim)."""
+        features, _ = self.encoder(image_input(batch))
+        return self.bc_head(features)
+
+    def forward(self, batch: dict[str, Tensor], **kwargs: Any) -> tuple[Tensor, dict[str, float]]:
+        """The stage's loss.
+
+        Args:
+            batch: a preprocessed training batch.
+            **kwargs: unused.
+
+        Returns:
+            The weighted sum of the stage's terms, and each term's value for the training log.
+        """
+        cfg = self.config
+        x = image_input(batch)
+        if cfg.train_stage == "control":
+            with torch.no_grad():
+                features, _ = self.encoder(x)
+            terms: LossTerms = {}
+        else:
+            features, terms = self.representation_loss(x, batch)
+        if cfg.train_stage != "representation":
+            # The head learns on the latent mean (or predicted pose); joint mode lets its gradient shape it.
+            terms["action_loss"] = (
+                cfg.action_weight,
+                F.mse_loss(self.bc_head(features), batch[schema.KEY_ACTION]),
+            )
+        loss = x.new_zeros(())
+        for weight, value in terms.values():
+            loss = loss + weight * value
+        return loss, {name: value.item() for name, (_, value) in terms.items()}
+
+
+class VAEPolicy(StagedPolicy):
+    """Base of the policies whose representation is a VAE: ``encoder`` → (μ, log σ²), ``image_decoder``."""
+
+    config_class = VAEPolicyConfig
+    config: VAEPolicyConfig
+    image_decoder: nn.Module
+
+    def vae_terms(self, x: Tensor) -> tuple[Tensor, Tensor, LossTerms]:
+        """Encode, sample (the mean in eval mode) and reconstruct.
+
+        Args:
+            x: the image in [-1, 1].
+
+        Returns:
+            μ, the sample z, and the image-reconstruction and KL terms.
+        """
+        mu, logvar = self.encoder(x)
+        z = mu + torch.randn_like(mu) * torch.exp(0.5 * logvar) if self.training else mu
+        terms: LossTerms = {
+            "recon_loss": (self.config.image_weight, F.mse_loss(self.image_decoder(z), x)),
+            "kl": (self.config.beta, kl_divergence(mu, logvar).mean()),
+        }
+        return mu, z, terms
+
+
+def check_gate_labels(config: ImagePolicyConfig, meta: Any) -> None:
+    """Refuse, before any step, a training set without gate labels when ``config`` needs them.
+
+    Args:
+        config: the policy config.
+        meta: the training set's ``LeRobotDatasetMetadata``.
+
+    Raises:
+        ValueError: the dataset has no gate-pose feature, or no labelled frame.
+    """
+    if not config.needs_gate_labels:
+        return
+    stage = getattr(config, "train_stage", None)
+    fix = (
+        "record labelled data (fishbot-record --unlabelled_fraction < 1), train --policy.type=bc_img, "
+        "or load a trained representation with --policy.train_stage=control"
+    )
+    if schema.KEY_GATE_POSE not in meta.features:
+        raise ValueError(
+            f"{config.type} with train_stage={stage!r} trains the gate decoder, but the dataset "
+            f"has no '{schema.KEY_GATE_POSE}' feature; {fix}"
+        )
+    valid = (meta.stats or {}).get(schema.KEY_GATE_POSE_VALID, {}).get("max")
+    if valid is not None and float(np.max(valid)) <= 0:
+        raise ValueError(
+            f"{config.type} with train_stage={stage!r} trains the gate decoder, but no frame of "
+            f"the dataset is labelled ('{schema.KEY_GATE_POSE_VALID}' is 0 everywhere); {fix}"
+        )
