@@ -56,7 +56,8 @@ def score(ckpt: Path, eval_root: Path, batch_size: int = 256) -> dict[str, float
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
     from lerobot.policies.factory import make_pre_post_processors
 
-    from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy, kl_divergence
+    from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy
+    from fishbot.policies.common.modules import image_input, kl_divergence
 
     policy = CMVAEPolicy.from_pretrained(ckpt, strict=True).eval()
     pre, _ = make_pre_post_processors(policy.config, pretrained_path=str(ckpt))
@@ -72,7 +73,7 @@ def score(ckpt: Path, eval_root: Path, batch_size: int = 256) -> dict[str, float
     s1 = s2 = torch.zeros(())
     for raw in loader:
         b = pre(raw)
-        x = policy._image(b)
+        x = image_input(b)
         mu, logvar = policy.encoder(x)
         sums["recon"] += torch.nn.functional.mse_loss(policy.image_decoder(mu), x, reduction="sum").item() / (
             x[0].numel()

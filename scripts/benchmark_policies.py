@@ -1,4 +1,4 @@
-"""Parameter counts of every fishbot policy type and ``select_action`` latency for a 3-fish batch on CPU.
+"""Parameter counts of every learned policy type and ``select_action`` latency for a 3-fish batch on CPU.
 
 Usage: ``python scripts/benchmark_policies.py [--repeats 500]``. The latency goal is <= 2 ms per call
 (one control step of a 3-fish school); measured with torch's default threads and with 1 thread.
@@ -10,13 +10,23 @@ import argparse
 import time
 
 import torch
+from lerobot.policies.pretrained import PreTrainedPolicy
 
 from fishbot import schema
-from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy
-from fishbot.policies.cmvae.reference import POLICY_TYPES, build_policy
+from fishbot.policies import LEARNED_POLICY_TYPES
+from fishbot.policies.reference import build_policy
 
 
-def latency_ms(policy: CMVAEPolicy, repeats: int) -> float:
+def latency_ms(policy: PreTrainedPolicy, repeats: int) -> float:
+    """Mean ``select_action`` time on a 3-fish batch after a warm-up.
+
+    Args:
+        policy: the policy, in eval mode.
+        repeats: timed calls.
+
+    Returns:
+        Milliseconds per call.
+    """
     batch = {schema.KEY_IMAGE: torch.rand(3, 3, 64, 64)}
     with torch.inference_mode():
         for _ in range(20):
@@ -28,6 +38,7 @@ def latency_ms(policy: CMVAEPolicy, repeats: int) -> float:
 
 
 def main() -> None:
+    """Print the table (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=500)
     args = parser.parse_args()
@@ -36,7 +47,7 @@ def main() -> None:
         "| type | parameters | of which used by select_action | select_action, 3 fish (ms) | 1 thread (ms) |"
     )
     print("|---|---:|---:|---:|---:|")
-    for name in POLICY_TYPES:
+    for name in LEARNED_POLICY_TYPES:
         policy = build_policy(name, labels=False).eval()
         total = sum(p.numel() for p in policy.parameters())
         acting = sum(

@@ -41,7 +41,7 @@ def decoded_batch(root: Path, repo_id: str, n: int) -> tuple[dict[str, torch.Ten
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from fishbot.policies.cmvae.processor_cmvae import make_cmvae_pre_post_processors
-    from fishbot.policies.cmvae.reference import build_policy
+    from fishbot.policies.reference import build_policy
 
     ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
     policy = build_policy("cmvae").train()

@@ -8,14 +8,16 @@ from pathlib import Path
 
 from safetensors.torch import save_file
 
-from fishbot.policies.cmvae.reference import POLICY_TYPES, reference_outputs
+from fishbot.policies import LEARNED_POLICY_TYPES
+from fishbot.policies.reference import reference_outputs
 
 ARTIFACTS = Path(__file__).resolve().parents[1] / "tests" / "policies" / "artifacts"
 
 
 def main() -> None:
+    """Write one artifact per learned policy type and print its values."""
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    for name in POLICY_TYPES:
+    for name in LEARNED_POLICY_TYPES:
         out = reference_outputs(name)
         save_file({k: v.contiguous() for k, v in out.items()}, ARTIFACTS / f"{name}.safetensors")
         print(name, {k: round(float(v.flatten()[0]), 6) for k, v in out.items()})

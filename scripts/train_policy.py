@@ -4,28 +4,51 @@
 
 Stage 1 (``--policy.train_stage=representation``) trains the VAE / regressor losses; stage 2 starts
 from stage 1's checkpoint (``--policy.path``) with ``--policy.train_stage=control``: the encoder and
-decoders are frozen and only the behaviour-cloning head trains on the expert's actions. ``bc_full``
-has one end-to-end stage. Extra arguments after ``--`` go to both ``lerobot-train`` calls.
+decoders are frozen and only the behaviour-cloning head trains on the expert's actions. A type without
+stages (``bc_full``) trains once, end to end. Extra arguments after ``--`` go to every ``lerobot-train``
+call.
 
-Fine-tuning replaces a checkpoint's normalisation stats with the new dataset's (LEROBOT_NOTES §5.4);
-for these policies that cannot unsettle the frozen encoder: images are not normalised with dataset
-stats at all ([0, 1] → [-1, 1] inside the model), and the action stats the head is trained against are
-the ones of the dataset it is trained on.
+``lerobot-train --policy.path`` without ``--resume`` replaces a checkpoint's normalisation stats with
+the new dataset's; for these policies that cannot unsettle the frozen encoder: images are not
+normalised with dataset stats at all ([0, 1] → [-1, 1] inside the model), and the action stats the
+head is trained against are the ones of the dataset it is trained on.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+from lerobot.configs import PreTrainedConfig
+
+from fishbot.policies import LEARNED_POLICY_TYPES
 from fishbot.schema import KEY_IMAGE
 
 
+def is_staged(policy_type: str) -> bool:
+    """Whether ``policy_type`` trains in stages (its config has ``train_stage``).
+
+    Args:
+        policy_type: a registered ``--policy.type``.
+
+    Returns:
+        True for the two-stage types.
+    """
+    config_cls = PreTrainedConfig.get_choice_class(policy_type)
+    return any(f.name == "train_stage" for f in dataclasses.fields(config_cls))
+
+
 def lerobot_train(args: list[str]) -> None:
+    """Run the stock ``lerobot-train`` next to this interpreter (offline unless HF_HUB_OFFLINE says not).
+
+    Args:
+        args: its command-line arguments.
+    """
     exe = str(Path(sys.executable).with_name("lerobot-train"))
     print("+ lerobot-train " + " ".join(args), flush=True)
     subprocess.run(
@@ -34,13 +57,18 @@ def lerobot_train(args: list[str]) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Train both stages (see the module docstring).
+
+    Args:
+        argv: command-line arguments (default: ``sys.argv[1:]``).
+    """
     argv = sys.argv[1:] if argv is None else argv
     extra: list[str] = []
     if "--" in argv:
         i = argv.index("--")
         argv, extra = argv[:i], argv[i + 1 :]
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy_type", required=True, choices=["cmvae", "bc_img", "bc_reg", "bc_full"])
+    p.add_argument("--policy_type", required=True, choices=LEARNED_POLICY_TYPES)
     p.add_argument("--dataset_root", required=True, help="a recorded fishbot dataset")
     p.add_argument("--repo_id", default=None, help="dataset id (default: the one stored in the dataset)")
     p.add_argument("--representation_steps", type=int, default=20000)
@@ -68,7 +96,7 @@ def main(argv: list[str] | None = None) -> None:
         f"--batch_size={a.batch_size}",
         *extra,
     ]
-    if a.policy_type == "bc_full":
+    if not is_staged(a.policy_type):
         lerobot_train(
             [f"--policy.type={a.policy_type}", f"--steps={a.control_steps}", f"--output_dir={out}", *common]
         )

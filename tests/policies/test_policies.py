@@ -1,20 +1,25 @@
-"""The ``cmvae`` policy: architecture, losses, label handling, checkpoints, and the stock CLIs."""
+"""fishbot's learned policy types: architecture, losses, label handling, checkpoints (old ones too),
+and the stock CLIs."""
 
+import dataclasses
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import torch
-from lerobot.configs import FeatureType, PolicyFeature
+from lerobot.configs import FeatureType, PolicyFeature, PreTrainedConfig
+from lerobot.policies.factory import get_policy_class
 
 from fishbot import schema
+from fishbot.policies import LEARNED_POLICY_TYPES as TYPES
 from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
-from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy, kl_divergence
-from fishbot.policies.cmvae.reference import POLICY_TYPES as TYPES
-from fishbot.policies.cmvae.reference import build_policy
+from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy
+from fishbot.policies.common.modules import kl_divergence
+from fishbot.policies.reference import build_policy, reference_batch
 
 ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
 
@@ -97,12 +102,18 @@ def test_stages_and_label_errors():
 
 @pytest.mark.parametrize(
     ("policy_type", "kwargs"),
-    [("cmvae", {}), ("cmvae", {"constrained": True}), ("bc_img", {}), ("bc_reg", {}), ("bc_full", {})],
+    [
+        ("cmvae", {"beta": 0.01}),
+        ("cmvae", {"beta": 0.01, "constrained": True}),
+        ("bc_img", {"beta": 0.01}),
+        ("bc_reg", {}),  # no KL term, so no β
+        ("bc_full", {}),
+    ],
 )
 def test_overfits_a_tiny_batch(policy_type, kwargs):
     torch.manual_seed(0)
     torch.set_num_threads(1)  # two test workers share two cores
-    p = build_policy(policy_type, beta=0.01, **kwargs)
+    p = build_policy(policy_type, **kwargs)
     b = batch(8)
     opt = torch.optim.Adam(p.get_optim_params(), lr=1e-3)
     first = None
@@ -117,9 +128,9 @@ def test_overfits_a_tiny_batch(policy_type, kwargs):
 
 @pytest.mark.parametrize("policy_type", sorted(TYPES))
 def test_save_load_round_trip_strict(tmp_path, policy_type):
-    p = build_policy(policy_type, constrained=policy_type == "cmvae").eval()
+    p = build_policy(policy_type, **({"constrained": True} if policy_type == "cmvae" else {})).eval()
     p.save_pretrained(tmp_path)
-    q = TYPES[policy_type][1].from_pretrained(tmp_path, strict=True).eval()
+    q = get_policy_class(policy_type).from_pretrained(tmp_path, strict=True).eval()
     b = batch()
     torch.testing.assert_close(p.select_action(b), q.select_action(b), rtol=0, atol=0)
     assert json.loads((tmp_path / "config.json").read_text())["type"] == policy_type
@@ -155,7 +166,7 @@ ENV_EVAL = ["--env.type=fishbot", "--env.task=short", "--eval.n_episodes=1", "--
 ENV_EVAL += ["--eval.use_async_envs=false", "--env.episode_length=60"]
 
 
-@pytest.mark.parametrize("policy_type", ["bc_img", "bc_reg", "bc_full"])
+@pytest.mark.parametrize("policy_type", [t for t in TYPES if t != "cmvae"])  # cmvae: the next test
 def test_lerobot_train_baselines(smoke_root, tmp_path, lerobot, policy_type):
     log = lerobot.train(
         smoke_root, tmp_path / "train", f"--policy.type={policy_type}", "--env_eval_freq=2", *ENV_EVAL
@@ -209,7 +220,7 @@ def test_regression_artifacts(policy_type):
     """Fixed seed → the committed losses and actions (regenerate: scripts/regenerate_policy_artifacts.py)."""
     from safetensors.torch import load_file
 
-    from fishbot.policies.cmvae.reference import reference_outputs
+    from fishbot.policies.reference import reference_outputs
 
     expected = load_file(Path(__file__).parent / "artifacts" / f"{policy_type}.safetensors")
     got = reference_outputs(policy_type)
@@ -229,8 +240,9 @@ def test_two_process_data_parallel_training(smoke_root, tmp_path, lerobot):
 
 
 def test_new_dataset_stats_cannot_unsettle_a_frozen_encoder():
-    """LEROBOT_NOTES §5.4: a fine-tune replaces the normaliser stats. Images bypass dataset stats, so the
-    frozen encoder sees the same input whatever the new dataset's image stats are."""
+    """``lerobot-train --policy.path`` (no ``--resume``) replaces the normaliser stats with the new
+    dataset's. Images bypass dataset stats, so the frozen encoder sees the same input whatever the new
+    dataset's image stats are."""
     from fishbot.policies.cmvae.processor_cmvae import make_cmvae_pre_post_processors
 
     p = build_policy(train_stage="control")
@@ -248,3 +260,78 @@ def test_new_dataset_stats_cannot_unsettle_a_frozen_encoder():
     torch.testing.assert_close(outs[1][schema.KEY_IMAGE], b[schema.KEY_IMAGE], rtol=0, atol=0)
     # The head's targets do move with the stats (it is trained on the new dataset).
     assert not torch.equal(outs[0][schema.KEY_ACTION], outs[1][schema.KEY_ACTION])
+
+
+def test_every_learned_type_has_its_artifact():
+    artifacts = Path(__file__).parent / "artifacts"
+    assert {p.stem for p in artifacts.glob("*.safetensors")} == set(TYPES)
+
+
+BASE_FIELDS = {f.name for f in dataclasses.fields(PreTrainedConfig)}
+
+
+@pytest.mark.parametrize(
+    ("policy_type", "fields"),
+    [
+        ("cmvae", {"n_z", "constrained", "bc_hidden", "train_stage", "beta", "image_weight", "gate_weight"}),
+        ("bc_img", {"n_z", "bc_hidden", "train_stage", "beta", "image_weight"}),
+        ("bc_reg", {"bc_hidden", "train_stage", "gate_weight"}),
+        ("bc_full", set()),
+    ],
+)
+def test_a_config_holds_only_the_fields_its_type_uses(policy_type, fields):
+    common = {"encoder_channels", "optimizer_lr", "normalization_mapping"}
+    common |= {"action_weight"} if "train_stage" in fields else set()
+    config_cls = PreTrainedConfig.get_choice_class(policy_type)
+    assert {f.name for f in dataclasses.fields(config_cls)} - BASE_FIELDS == common | fields
+
+
+LEGACY = Path(__file__).parent / "legacy_4a50b89"
+"""``config.json``, state-dict names and shapes, and seeded actions of policies saved by the code at
+commit 4a50b89, when one config class held every type's fields."""
+LEGACY_CASES = {
+    "cmvae": {},
+    "cmvae_constrained": {"constrained": True},
+    "bc_img": {},
+    "bc_reg": {},
+    "bc_full": {},
+}
+
+
+@pytest.mark.parametrize("case", sorted(LEGACY_CASES))
+def test_an_old_checkpoint_loads_strictly_and_acts_the_same(tmp_path, case):
+    """An old ``config.json`` (with fields its type never read) and the old weight names load strict.
+
+    The weights are drawn with the seed the old code used (the regression artifacts show both codes
+    draw the same ones); the actions must be the old code's."""
+    from safetensors.torch import load_file
+
+    old_config = json.loads((LEGACY / case / "config.json").read_text())
+    policy_type = old_config["type"]
+    torch.manual_seed(0)
+    new = build_policy(policy_type, **LEGACY_CASES[case]).eval()
+    old_shapes = json.loads((LEGACY / case / "state_dict.json").read_text())
+    assert {k: list(v.shape) for k, v in new.state_dict().items()} == old_shapes
+    new.save_pretrained(tmp_path)
+    shutil.copy(LEGACY / case / "config.json", tmp_path / "config.json")
+    loaded = get_policy_class(policy_type).from_pretrained(tmp_path, strict=True)
+    dropped = set(old_config) - {f.name for f in dataclasses.fields(loaded.config)} - {"type"}
+    assert dropped == set(type(loaded.config).legacy_fields)
+    image = {schema.KEY_IMAGE: reference_batch()[schema.KEY_IMAGE]}
+    torch.testing.assert_close(loaded.select_action(image), new.select_action(image), rtol=0, atol=0)
+    expected = load_file(LEGACY / "actions.safetensors")[case]
+    torch.testing.assert_close(loaded.select_action(image), expected, rtol=1e-4, atol=1e-5)
+    if "train_stage" in {f.name for f in dataclasses.fields(loaded.config)}:
+        # lerobot-train --policy.path=<old> --policy.train_stage=control decodes the same way.
+        cfg = PreTrainedConfig.from_pretrained(tmp_path, cli_overrides=["--train_stage=control"])
+        assert cfg.train_stage == "control"
+
+
+def test_old_config_migration_stays_strict_about_unknown_fields(tmp_path):
+    from draccus.utils import DecodingError
+
+    (tmp_path / "config.json").write_text(
+        json.dumps({**json.loads((LEGACY / "bc_full" / "config.json").read_text()), "n_zz": 3})
+    )
+    with pytest.raises(DecodingError, match="n_zz"):
+        PreTrainedConfig.from_pretrained(tmp_path)
