@@ -31,7 +31,7 @@ from fishbot.schema import KEY_IMAGE
 
 
 def is_staged(policy_type: str) -> bool:
-    """Whether ``policy_type`` trains in stages (its config has ``train_stage``).
+    """Whether ``policy_type`` trains in stages (its config takes ``train_stage``).
 
     Args:
         policy_type: a registered ``--policy.type``.
@@ -40,7 +40,7 @@ def is_staged(policy_type: str) -> bool:
         True for the two-stage types.
     """
     config_cls = PreTrainedConfig.get_choice_class(policy_type)
-    return any(f.name == "train_stage" for f in dataclasses.fields(config_cls))
+    return any(f.name == "train_stage" and f.init for f in dataclasses.fields(config_cls))
 
 
 def lerobot_train(args: list[str]) -> None:

@@ -270,6 +270,11 @@ def test_every_learned_type_has_its_artifact():
 BASE_FIELDS = {f.name for f in dataclasses.fields(PreTrainedConfig)}
 
 
+def settable_fields(config_cls):
+    """What the command line and ``config.json`` can set (legacy fields are ``init=False``)."""
+    return {f.name for f in dataclasses.fields(config_cls) if f.init}
+
+
 @pytest.mark.parametrize(
     ("policy_type", "fields"),
     [
@@ -279,11 +284,14 @@ BASE_FIELDS = {f.name for f in dataclasses.fields(PreTrainedConfig)}
         ("bc_full", set()),
     ],
 )
-def test_a_config_holds_only_the_fields_its_type_uses(policy_type, fields):
+def test_a_config_holds_only_the_fields_its_type_uses(tmp_path, policy_type, fields):
     common = {"encoder_channels", "optimizer_lr", "normalization_mapping"}
     common |= {"action_weight"} if "train_stage" in fields else set()
     config_cls = PreTrainedConfig.get_choice_class(policy_type)
-    assert {f.name for f in dataclasses.fields(config_cls)} - BASE_FIELDS == common | fields
+    assert settable_fields(config_cls) - BASE_FIELDS == common | fields
+    build_policy(policy_type).config._save_pretrained(tmp_path)
+    saved = json.loads((tmp_path / "config.json").read_text())
+    assert set(saved) - BASE_FIELDS - {"type"} == common | fields
 
 
 LEGACY = Path(__file__).parent / "legacy_4a50b89"
@@ -315,13 +323,16 @@ def test_an_old_checkpoint_loads_strictly_and_acts_the_same(tmp_path, case):
     new.save_pretrained(tmp_path)
     shutil.copy(LEGACY / case / "config.json", tmp_path / "config.json")
     loaded = get_policy_class(policy_type).from_pretrained(tmp_path, strict=True)
-    dropped = set(old_config) - {f.name for f in dataclasses.fields(loaded.config)} - {"type"}
+    dropped = set(old_config) - settable_fields(type(loaded.config)) - {"type"}
     assert dropped == set(type(loaded.config).legacy_fields)
+    assert all(getattr(loaded.config, name) is None for name in dropped)  # accepted, not kept
+    loaded.config._save_pretrained(tmp_path)  # and not written again
+    assert set(json.loads((tmp_path / "config.json").read_text())) == set(old_config) - dropped
     image = {schema.KEY_IMAGE: reference_batch()[schema.KEY_IMAGE]}
     torch.testing.assert_close(loaded.select_action(image), new.select_action(image), rtol=0, atol=0)
     expected = load_file(LEGACY / "actions.safetensors")[case]
     torch.testing.assert_close(loaded.select_action(image), expected, rtol=1e-4, atol=1e-5)
-    if "train_stage" in {f.name for f in dataclasses.fields(loaded.config)}:
+    if "train_stage" in settable_fields(type(loaded.config)):
         # lerobot-train --policy.path=<old> --policy.train_stage=control decodes the same way.
         cfg = PreTrainedConfig.from_pretrained(tmp_path, cli_overrides=["--train_stage=control"])
         assert cfg.train_stage == "control"

@@ -7,20 +7,23 @@ decoder and a KL term).
 
 Checkpoints written before each policy type had its own config class hold every field of every type
 in their ``config.json``, and LeRobot decodes ``config.json`` strictly (an unknown field is a
-``DecodingError``). Each config therefore lists in ``legacy_fields`` the old fields its type never
-read; they are dropped when a ``config.json`` (``--policy.path``, ``from_pretrained``) is decoded, so
-such a checkpoint loads unchanged and acts the same. A resumed run (``--resume`` with an old
-``train_config.json``) is decoded by LeRobot without this hook and still refuses them.
+``DecodingError``; draccus allows no custom decoder on a ``--policy.type`` class). So each config lists
+in ``legacy_fields`` the old fields its type never read, and they become hidden fields: accepted when a
+``config.json`` or ``train_config.json`` is decoded (``--policy.path``, ``--resume``,
+``from_pretrained``), dropped on assignment, absent from the command line (``init=False``) and from a
+saved ``config.json``. An old checkpoint therefore loads unchanged and acts the same.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import inspect
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, ClassVar
 
 import draccus
-from draccus.parsers.decoding import decode_dataclass
+from huggingface_hub.constants import CONFIG_NAME
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim.optimizers import AdamConfig
 
@@ -34,7 +37,30 @@ class ImagePolicyConfig(PreTrainedConfig):
     """Fields and LeRobot hooks of every fishbot image policy (a base, not a ``--policy.type``)."""
 
     legacy_fields: ClassVar[tuple[str, ...]] = ()
-    """Fields an older ``config.json`` of this type may hold that the type never read; dropped on load."""
+    """Fields an older ``config.json`` of this type may hold that the type never read (see the module
+    docstring); a concrete config sets it in its own body."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Declare the subclass's own ``legacy_fields`` as hidden fields, before ``@dataclass`` runs."""
+        super().__init_subclass__(**kwargs)
+        legacy = cls.__dict__.get("legacy_fields", ())
+        if legacy:
+            cls.__annotations__ = {**inspect.get_annotations(cls), **dict.fromkeys(legacy, Any)}
+            for name in legacy:
+                setattr(cls, name, field(default=None, init=False, repr=False, compare=False))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        """Drop a legacy field's value (decoding sets it); set anything else."""
+        if name not in self.legacy_fields:
+            super().__setattr__(name, value)
+
+    def _save_pretrained(self, save_directory: Path) -> None:
+        """``config.json`` as LeRobot writes it, without the legacy fields."""
+        config = draccus.encode(self, PreTrainedConfig)
+        for name in self.legacy_fields:
+            config.pop(name, None)
+        with open(save_directory / CONFIG_NAME, "w") as f:
+            json.dump(config, f, indent=4)
 
     encoder_channels: tuple[int, int, int] = (32, 64, 128)
     """Channels of DroNet's three residual blocks."""
@@ -141,26 +167,3 @@ class VAEPolicyConfig(StagedPolicyConfig):
         super().__post_init__()
         if self.n_z < self.min_n_z:
             raise ValueError(f"policy.n_z must be >= {self.min_n_z}, got {self.n_z}")
-
-
-def _decode_without_legacy_fields(
-    cls: type[ImagePolicyConfig], raw: Any, path: Sequence[str] = ()
-) -> ImagePolicyConfig:
-    """Draccus decoder of every :class:`ImagePolicyConfig` subclass.
-
-    Drops ``cls.legacy_fields``, then decodes as draccus does by default (strict about every other field).
-
-    Args:
-        cls: the config class being decoded.
-        raw: the parsed ``config.json`` (merged with CLI overrides).
-        path: where in the enclosing config this one sits (for error messages).
-
-    Returns:
-        The config.
-    """
-    if isinstance(raw, dict):
-        raw = {k: v for k, v in raw.items() if k not in cls.legacy_fields}
-    return decode_dataclass(cls, raw, path)
-
-
-draccus.decode.register(ImagePolicyConfig, _decode_without_legacy_fields, include_subclasses=True)
