@@ -29,4 +29,4 @@ class BCFullConfig(ImagePolicyConfig):
         "gate_weight",
         "action_weight",
     )
-    """Older checkpoints hold the staged types' fields; this type has one stage and one loss term."""
+    """Up to 4a50b89 ``config.json`` held the staged types' fields; this type has one stage, one loss term."""

@@ -19,4 +19,4 @@ class BCImgConfig(VAEPolicyConfig):
     """Image-only VAE + behaviour cloning (see the module docstring)."""
 
     legacy_fields: ClassVar[tuple[str, ...]] = ("constrained", "gate_weight")
-    """Older checkpoints hold the gate decoder's fields, which this type never had."""
+    """Up to 4a50b89 ``config.json`` held the gate decoder's fields; this type has no gate decoder."""

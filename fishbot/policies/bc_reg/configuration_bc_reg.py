@@ -20,7 +20,7 @@ class BCRegConfig(StagedPolicyConfig):
     """Gate-pose regressor + behaviour cloning (see the module docstring)."""
 
     legacy_fields: ClassVar[tuple[str, ...]] = ("n_z", "constrained", "beta", "image_weight")
-    """Older checkpoints hold the VAE's fields; this type's pose is always 4-d and has no KL or image."""
+    """Up to 4a50b89 ``config.json`` held the VAE's fields; this type's pose is 4-d, with no KL or image."""
 
     gate_weight: float = 1.0
     """Weight of the gate-pose MSE (labelled frames only)."""

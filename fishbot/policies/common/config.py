@@ -5,13 +5,13 @@ policy: the DroNet trunk, the optimiser, normalisation), :class:`StagedPolicyCon
 plus a behaviour-cloning head, trained in stages) and :class:`VAEPolicyConfig` (a latent with an image
 decoder and a KL term).
 
-Checkpoints written before each policy type had its own config class hold every field of every type
-in their ``config.json``, and LeRobot decodes ``config.json`` strictly (an unknown field is a
-``DecodingError``; draccus allows no custom decoder on a ``--policy.type`` class). So each config lists
-in ``legacy_fields`` the old fields its type never read, and they become hidden fields: accepted when a
+Checkpoint format: a ``config.json`` written by fishbot up to commit 4a50b89 holds every image type's
+fields, and LeRobot decodes ``config.json`` strictly (an unknown field is a ``DecodingError``; draccus
+allows no custom decoder on a ``--policy.type`` class). So each config lists in ``legacy_fields`` the
+fields of that format its type never reads, and they become hidden fields: accepted when a
 ``config.json`` or ``train_config.json`` is decoded (``--policy.path``, ``--resume``,
 ``from_pretrained``), dropped on assignment, absent from the command line (``init=False``) and from a
-saved ``config.json``. An old checkpoint therefore loads unchanged and acts the same.
+saved ``config.json``. Such a checkpoint loads strictly and acts the same.
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ class ImagePolicyConfig(PreTrainedConfig):
     """Fields and LeRobot hooks of every fishbot image policy (a base, not a ``--policy.type``)."""
 
     legacy_fields: ClassVar[tuple[str, ...]] = ()
-    """Fields an older ``config.json`` of this type may hold that the type never read (see the module
-    docstring); a concrete config sets it in its own body."""
+    """Fields a ``config.json`` of this type up to commit 4a50b89 holds that the type never reads (see the
+    module docstring); a concrete config sets it in its own body."""
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Declare the subclass's own ``legacy_fields`` as hidden fields, before ``@dataclass`` runs."""
