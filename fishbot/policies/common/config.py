@@ -1,0 +1,169 @@
+"""Config fields and LeRobot hooks shared by fishbot's image policies, and the ``config.json`` migration.
+
+Three unregistered bases, each adding only what its types use: :class:`ImagePolicyConfig` (every image
+policy: the DroNet trunk, the optimiser, normalisation), :class:`StagedPolicyConfig` (a representation
+plus a behaviour-cloning head, trained in stages) and :class:`VAEPolicyConfig` (a latent with an image
+decoder and a KL term).
+
+Checkpoint format: a ``config.json`` written by fishbot up to commit 4a50b89 holds every image type's
+fields, and LeRobot decodes ``config.json`` strictly (an unknown field is a ``DecodingError``; draccus
+allows no custom decoder on a ``--policy.type`` class). So each config lists in ``legacy_fields`` the
+fields of that format its type never reads, and they become hidden fields: accepted when a
+``config.json`` or ``train_config.json`` is decoded (``--policy.path``, ``--resume``,
+``from_pretrained``), dropped on assignment, absent from the command line (``init=False``) and from a
+saved ``config.json``. Such a checkpoint loads strictly and acts the same.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import draccus
+from huggingface_hub.constants import CONFIG_NAME
+from lerobot.configs import NormalizationMode, PreTrainedConfig
+from lerobot.optim.optimizers import AdamConfig
+
+from fishbot import schema
+
+TRAIN_STAGES = ("representation", "control", "joint")
+
+
+@dataclass
+class ImagePolicyConfig(PreTrainedConfig):
+    """Fields and LeRobot hooks of every fishbot image policy (a base, not a ``--policy.type``)."""
+
+    legacy_fields: ClassVar[tuple[str, ...]] = ()
+    """Fields a ``config.json`` of this type up to commit 4a50b89 holds that the type never reads (see the
+    module docstring); a concrete config sets it in its own body."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Declare the subclass's own ``legacy_fields`` as hidden fields, before ``@dataclass`` runs."""
+        super().__init_subclass__(**kwargs)
+        legacy = cls.__dict__.get("legacy_fields", ())
+        if legacy:
+            cls.__annotations__ = {**inspect.get_annotations(cls), **dict.fromkeys(legacy, Any)}
+            for name in legacy:
+                setattr(cls, name, field(default=None, init=False, repr=False, compare=False))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        """Drop a legacy field's value (decoding sets it); set anything else."""
+        if name not in self.legacy_fields:
+            super().__setattr__(name, value)
+
+    def _save_pretrained(self, save_directory: Path) -> None:
+        """``config.json`` as LeRobot writes it, without the legacy fields."""
+        config = draccus.encode(self, PreTrainedConfig)
+        for name in self.legacy_fields:
+            config.pop(name, None)
+        with open(save_directory / CONFIG_NAME, "w") as f:
+            json.dump(config, f, indent=4)
+
+    encoder_channels: tuple[int, int, int] = (32, 64, 128)
+    """Channels of DroNet's three residual blocks."""
+    optimizer_lr: float = 1e-3
+    """Adam learning rate."""
+    normalization_mapping: dict[str, NormalizationMode] = field(
+        default_factory=lambda: {
+            "VISUAL": NormalizationMode.IDENTITY,  # mapped to [-1, 1] inside the model
+            # Gate-pose label, labelled-frame stats. Not mean/std: ψ is nearly constant on level tracks
+            # (std 0.03 rad), and unit variance would make its noise a quarter of the gate loss.
+            # Min/max maps each component linearly to [-1, 1], as Bonatti's fixed ranges do.
+            "STATE": NormalizationMode.MIN_MAX,
+            "ACTION": NormalizationMode.MIN_MAX,  # [-1, 1] per component
+        }
+    )
+    """Per feature type: images [0, 1] → [-1, 1] in the model; labels and actions min/max → [-1, 1]."""
+
+    @property
+    def needs_gate_labels(self) -> bool:
+        """Whether training this config needs gate-pose labels in the dataset."""
+        return False
+
+    @property
+    def observation_delta_indices(self) -> None:
+        """Single frame: no observation history."""
+        return None
+
+    @property
+    def action_delta_indices(self) -> None:
+        """One action per step: no chunk."""
+        return None
+
+    @property
+    def reward_delta_indices(self) -> None:
+        """Rewards are not read."""
+        return None
+
+    def get_optimizer_preset(self) -> AdamConfig:
+        """Returns: Adam at ``optimizer_lr``."""
+        return AdamConfig(lr=self.optimizer_lr)
+
+    def get_scheduler_preset(self) -> None:
+        """Returns: None (a constant learning rate)."""
+        return None
+
+    def validate_features(self) -> None:
+        """Require the camera and drop the label flag, which ``forward`` reads raw (never normalised).
+
+        Raises:
+            ValueError: the dataset or env has no ``observation.images.fpv``.
+        """
+        if schema.KEY_IMAGE not in self.input_features:
+            raise ValueError(
+                f"{self.type} needs the camera feature '{schema.KEY_IMAGE}' (64×64 RGB); the dataset or env "
+                f"has {sorted(self.input_features)}"
+            )
+        self.input_features.pop(schema.KEY_GATE_POSE_VALID, None)
+
+
+@dataclass
+class StagedPolicyConfig(ImagePolicyConfig):
+    """An image representation plus a behaviour-cloning head, trained in stages (a base)."""
+
+    bc_hidden: tuple[int, ...] = (256, 16)
+    """Hidden sizes of the behaviour-cloning head (Bonatti: 256 → 16 → 4)."""
+    train_stage: str = "joint"
+    """``representation`` (the representation's loss terms), ``control`` (representation frozen, BC
+    loss only) or ``joint`` (all terms; the BC gradient shapes the representation too)."""
+    action_weight: float = 1.0
+    """Weight of the behaviour-cloning MSE (normalised actions)."""
+
+    def __post_init__(self) -> None:
+        """Raises: ValueError: an unknown ``train_stage``."""
+        super().__post_init__()
+        if self.train_stage not in TRAIN_STAGES:
+            raise ValueError(f"policy.train_stage must be one of {TRAIN_STAGES}, got {self.train_stage!r}")
+
+    @property
+    def trains_representation(self) -> bool:
+        """Whether this stage trains the representation's own loss terms."""
+        return self.train_stage in ("representation", "joint")
+
+
+@dataclass
+class VAEPolicyConfig(StagedPolicyConfig):
+    """A variational latent with an image decoder and a β-weighted KL term (a base)."""
+
+    n_z: int = 10
+    """Latent size (Bonatti: 10)."""
+    beta: float = 0.01
+    """Weight of the KL term (a correct β-VAE: KL of N(μ, σ²) against N(0, I), log σ² parametrised),
+    relative to the per-pixel image MSE. 0.01 from ``scripts/ablate_beta.py``: β >= 0.1 collapses the
+    posterior, β = 0.001 gives a latent whose gate decoding does not generalise."""
+    image_weight: float = 1.0
+    """Weight of the image reconstruction MSE (on [-1, 1] pixels; Bonatti: 1)."""
+
+    @property
+    def min_n_z(self) -> int:
+        """The smallest latent this config can decode."""
+        return 1
+
+    def __post_init__(self) -> None:
+        """Raises: ValueError: ``n_z`` too small for this type."""
+        super().__post_init__()
+        if self.n_z < self.min_n_z:
+            raise ValueError(f"policy.n_z must be >= {self.min_n_z}, got {self.n_z}")
