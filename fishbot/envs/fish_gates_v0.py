@@ -9,25 +9,34 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from fishbot import schema
+from fishbot.envs.randomization import Randomization
 from fishbot.envs.school import FishSchool
+from fishbot.envs.spaces import build_observation, single_spaces, validate_action
+from fishbot.envs.task import TaskParams
+from fishbot.sim.scene import SceneConfig
+from fishbot.tracks import DEFAULT_TRACK, TrackSpec
 
 ENV_ID = "fishbot/FishGates-v0"
 RENDER_CAMERAS = ("chase", "overview")
 
 
-def _single_spaces(school: FishSchool) -> tuple[spaces.Dict, spaces.Box]:
-    obs: dict[str, spaces.Space] = {}
-    if school.observe_fpv:
-        h, w = school.scene_config.fpv_height, school.scene_config.fpv_width
-        obs["pixels"] = spaces.Dict({"fpv": spaces.Box(0, 255, (h, w, 3), dtype=np.uint8)})
-    obs["agent_pos"] = spaces.Box(-np.inf, np.inf, (len(schema.STATE_NAMES),), dtype=np.float32)
-    if school.observe_gate_pose:
-        obs["gate_pose"] = spaces.Box(-np.inf, np.inf, (len(schema.GATE_POSE_NAMES),), dtype=np.float32)
-    return spaces.Dict(obs), spaces.Box(schema.ACTION_LOW, schema.ACTION_HIGH, dtype=np.float32)
+WRAPPER_ARGS = ("render_mode", "render_camera", "n_fish", "num_envs")
+"""Constructor arguments of the wrappers that are theirs; every other one is :class:`FishSchool`'s."""
+
+
+def _make_school(init_kwargs: dict[str, Any], n_fish: int) -> FishSchool:
+    """The simulation of a wrapper's constructor arguments."""
+    return FishSchool(n_fish=n_fish, **{k: v for k, v in init_kwargs.items() if k not in WRAPPER_ARGS})
+
+
+def _check_render_args(render_mode: str | None, render_camera: str) -> None:
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+    if render_camera not in RENDER_CAMERAS:
+        raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
 
 
 class FishGatesEnv(gym.Env):
@@ -79,17 +88,27 @@ class FishGatesEnv(gym.Env):
     ``reward_collision``; at reset also ``randomization`` (the drawn values) when enabled.
 
     ## Arguments
+    All keyword-only.
+
     * ``task``: track name (``fishbot.tracks.TRACKS``) or a ``TrackSpec``. Default ``noisy_s_curve``.
     * ``motion_mode``: ``"kinematic"`` (default) or ``"dynamic"``.
     * ``fpv_width``, ``fpv_height``: FPV resolution (default 64 × 64).
     * ``observe_fpv``: include the image (default True; False is a fast state-only env).
     * ``observe_gate_pose``: include the privileged gate-pose label (default False).
-    * ``randomize``: draw water colour, fog density, light, gate colour and start pose at each reset.
+    * ``randomize``: draw water colour, fog density, light, gate colour and start pose at each reset
+      (default False).
+    * ``randomization``: the ranges drawn from, a :class:`~fishbot.envs.randomization.Randomization`
+      (default: its field defaults).
     * ``gate_width``, ``gate_height``: override the opening size (m).
     * ``control_dt`` (0.1 s), ``substeps`` (10): control period and physics substeps per step.
     * ``max_episode_steps``: time limit in steps.
     * ``task_params``: :class:`~fishbot.envs.task.TaskParams` (``stuck_time``, ``collision_penalty``...).
-    * ``render_mode``: ``"rgb_array"`` or None; ``render_camera``: ``"chase"`` (default) or ``"overview"``.
+    * ``scene``: :class:`~fishbot.sim.scene.SceneConfig`, the look (water, fog, gate colour, camera
+      sizes); its FPV size and timestep are replaced by ``fpv_width``/``fpv_height`` and
+      ``control_dt / substeps``.
+    * ``render_mode``: ``"rgb_array"`` or None (default).
+    * ``render_camera``: ``"chase"`` (default) or ``"overview"``.
+    * ``n_fish``: must be 1; :class:`FishSchoolVectorEnv` (``gym.make_vec``) swims more.
 
     ## Version History
     * v0: initial version.
@@ -97,22 +116,40 @@ class FishGatesEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012  (gymnasium's contract)
 
-    def __init__(self, render_mode: str | None = None, render_camera: str = "chase", **kwargs: Any):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if render_camera not in RENDER_CAMERAS:
-            raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
-        if kwargs.get("n_fish", 1) != 1:
+    def __init__(
+        self,
+        *,
+        task: str | TrackSpec = DEFAULT_TRACK,
+        motion_mode: str = "kinematic",
+        fpv_width: int = schema.FPV_WIDTH,
+        fpv_height: int = schema.FPV_HEIGHT,
+        observe_fpv: bool = True,
+        observe_gate_pose: bool = False,
+        randomize: bool = False,
+        randomization: Randomization | None = None,
+        gate_width: float | None = None,
+        gate_height: float | None = None,
+        control_dt: float = 0.1,
+        substeps: int = 10,
+        max_episode_steps: int | None = None,
+        task_params: TaskParams | None = None,
+        scene: SceneConfig | None = None,
+        render_mode: str | None = None,
+        render_camera: str = "chase",
+        n_fish: int = 1,
+    ):
+        # Every argument, for pickling: GL contexts cannot be pickled, so a copy is rebuilt from them.
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        _check_render_args(render_mode, render_camera)
+        if n_fish != 1:
             raise ValueError(
                 "FishGatesEnv is single-fish; use FishSchoolVectorEnv (gym.make_vec) for n_fish > 1"
             )
-        kwargs.pop("n_fish", None)
-        self._init_kwargs = {"render_mode": render_mode, "render_camera": render_camera, **kwargs}
-        self.school = FishSchool(n_fish=1, **kwargs)
+        self.school = _make_school(self._init_kwargs, n_fish=1)
         self.render_mode = render_mode
         self.render_camera = render_camera
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.school.control_dt)}
-        self.observation_space, self.action_space = _single_spaces(self.school)
+        self.observation_space, self.action_space = single_spaces(self.school)
         self._max_episode_steps = self.school.max_episode_steps
         self.task = self.school.track.spec.name
         self.task_description = f"swim through the gates of the {self.task} track"
@@ -123,32 +160,26 @@ class FishGatesEnv(gym.Env):
         # All randomness comes from the env's np_random (seeded by gymnasium's reset).
         s.rng = self.np_random
         s.reset()
-        info = self._info()
+        info = s.info(fish=0)
         if s.randomize:
             info["randomization"] = s.randomization_values
-        return s.observation(0), info
+        return build_observation(s, 0), info
 
     def step(self, action: np.ndarray) -> tuple[dict, float, bool, bool, dict]:
         s = self.school
         if s.done[0]:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (4,):
-            raise ValueError(f"action must have shape (4,) = [u, v, w, r], got {a.shape}")
-        out = s.step(a[None])
-        info = self._info()
+        out = s.step(validate_action(action, None))
+        info = s.info(fish=0)
         info["reward_gate"] = float(out["reward_gate"][0])
         info["reward_collision"] = float(out["reward_collision"][0])
         return (
-            s.observation(0),
+            build_observation(s, 0),
             float(out["reward"][0]),
             bool(out["terminated"][0]),
             bool(out["truncated"][0]),
             info,
         )
-
-    def _info(self) -> dict:
-        return self.school.info(fish=0)
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -177,31 +208,52 @@ class FishSchoolVectorEnv(VectorEnv):
     episode of the whole school ends when every fish is done, and ``reset()`` restarts all of them.
     ``reset(seed=[...])`` seeds the scene from the first seed.
 
-    Arguments: ``n_fish`` (default 3) plus those of :class:`FishGatesEnv`.
+    ## Arguments
+    All keyword-only.
+
+    * ``n_fish``: number of fish (default 3), the ``num_envs`` of this vector env.
+    * ``num_envs``: accepted because ``gym.make_vec`` always passes it; the fish count is ``n_fish``.
+
+    Every other argument is as on :class:`FishGatesEnv`: ``task``, ``motion_mode``, ``fpv_width``,
+    ``fpv_height``, ``observe_fpv``, ``observe_gate_pose``, ``randomize``, ``randomization``,
+    ``gate_width``, ``gate_height``, ``control_dt``, ``substeps``, ``max_episode_steps``,
+    ``task_params``, ``scene``, ``render_mode``, ``render_camera``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.DISABLED}  # noqa: RUF012
 
     def __init__(
-        self, n_fish: int = 3, render_mode: str | None = None, render_camera: str = "chase", **kwargs: Any
+        self,
+        *,
+        n_fish: int = 3,
+        task: str | TrackSpec = DEFAULT_TRACK,
+        motion_mode: str = "kinematic",
+        fpv_width: int = schema.FPV_WIDTH,
+        fpv_height: int = schema.FPV_HEIGHT,
+        observe_fpv: bool = True,
+        observe_gate_pose: bool = False,
+        randomize: bool = False,
+        randomization: Randomization | None = None,
+        gate_width: float | None = None,
+        gate_height: float | None = None,
+        control_dt: float = 0.1,
+        substeps: int = 10,
+        max_episode_steps: int | None = None,
+        task_params: TaskParams | None = None,
+        scene: SceneConfig | None = None,
+        render_mode: str | None = None,
+        render_camera: str = "chase",
+        num_envs: int | None = None,
     ):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if render_camera not in RENDER_CAMERAS:
-            raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
-        kwargs.pop("num_envs", None)
-        self._init_kwargs = {
-            "n_fish": n_fish,
-            "render_mode": render_mode,
-            "render_camera": render_camera,
-            **kwargs,
-        }
-        self.school = FishSchool(n_fish=n_fish, **kwargs)
+        # Every argument, for pickling: GL contexts cannot be pickled, so a copy is rebuilt from them.
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        _check_render_args(render_mode, render_camera)
+        self.school = _make_school(self._init_kwargs, n_fish=n_fish)
         self.num_envs = self.school.n_fish
         self.render_mode = render_mode
         self.render_camera = render_camera
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.school.control_dt)}
-        self.single_observation_space, self.single_action_space = _single_spaces(self.school)
+        self.single_observation_space, self.single_action_space = single_spaces(self.school)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         self._max_episode_steps = self.school.max_episode_steps
@@ -209,16 +261,6 @@ class FishSchoolVectorEnv(VectorEnv):
         self.task_description = f"swim through the gates of the {self.task} track"
         self._np_random = None
         self._all_fish = np.ones(self.num_envs, dtype=bool)
-
-    def _obs(self) -> dict:
-        s = self.school
-        obs: dict = {}
-        if s.observe_fpv:
-            obs["pixels"] = {"fpv": np.stack([s.fpv(i) for i in range(s.n_fish)])}
-        obs["agent_pos"] = s.fish_state()
-        if s.observe_gate_pose:
-            obs["gate_pose"] = s.gate_pose()
-        return obs
 
     def _info(self, extra: dict | None = None) -> dict:
         info = self.school.info()
@@ -239,12 +281,13 @@ class FishSchoolVectorEnv(VectorEnv):
         info = self._info()
         if s.randomize:
             info["randomization"] = s.randomization_values
-        return self._obs(), info
+        return build_observation(s), info
 
     def step(self, actions: np.ndarray) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
-        out = self.school.step(actions)
+        s = self.school
+        out = s.step(validate_action(actions, s.n_fish))
         info = self._info({"reward_gate": out["reward_gate"], "reward_collision": out["reward_collision"]})
-        return self._obs(), out["reward"], out["terminated"], out["truncated"], info
+        return build_observation(s), out["reward"], out["terminated"], out["truncated"], info
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """Per-fish chase frames (or the overview frame once per fish)."""

@@ -1,6 +1,8 @@
 """The shared simulation behind both env flavours: N fish, one MuJoCo scene, one track.
 
-:class:`FishSchool` owns the physics, motion modes, gate trackers and randomisation. The gymnasium
+:class:`FishSchool` composes three parts the dm_control way: the scene's physics accessors
+(:class:`~fishbot.sim.physics.FishPhysics`), one motion model for the motion mode
+(:mod:`fishbot.sim.motion`) and the gate task (:class:`~fishbot.envs.task.GateTask`). The gymnasium
 wrappers in :mod:`fishbot.envs.fish_gates_v0` (one fish as a ``gym.Env``, N fish as a
 ``gym.vector.VectorEnv``) only translate its per-fish arrays to their APIs.
 """
@@ -8,68 +10,55 @@ wrappers in :mod:`fishbot.envs.fish_gates_v0` (one fish as a ``gym.Env``, N fish
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 
-import mujoco
 import numpy as np
 
 from fishbot import schema
-from fishbot.envs.task import GateTracker, TaskParams
-from fishbot.geometry import gate_pose_label, path_length
+from fishbot.envs.randomization import Randomization, RandomizationDraw
+from fishbot.envs.task import GateTask, GateTracker, TaskParams, default_episode_steps
+from fishbot.geometry import gate_pose_label
 from fishbot.sim import kinematics
 from fishbot.sim import scene as sc
-from fishbot.sim.controller import MotionController
+from fishbot.sim.motion import MOTION_MODES, make_motion
 from fishbot.sim.physics import FishPhysics
-from fishbot.tracks import GateSize, TrackSpec, build_track, get_track_spec, with_gate_size
+from fishbot.tracks import DEFAULT_TRACK, GateSize, TrackSpec, build_track, get_track_spec, with_gate_size
 
-MOTION_MODES = ("kinematic", "dynamic")
-ATTITUDE_GAIN_KINEMATIC = 2.0
-"""Kinematic mode's roll/pitch self-stabilisation: p = -k φ, q = -k θ (1/s)."""
-MIN_MEAN_SPEED = 0.4
-"""Time limit: the path length at this speed (m/s), plus 20 s."""
-_DIVERGENCE_WARNINGS = [
-    int(w)
-    for w in (
-        mujoco.mjtWarning.mjWARN_BADQACC,
-        mujoco.mjtWarning.mjWARN_BADQVEL,
-        mujoco.mjtWarning.mjWARN_BADQPOS,
-    )
-]
-
-
-@dataclass(frozen=True)
-class Randomization:
-    """Domain-randomisation ranges, drawn at every reset when enabled (values land in ``info``)."""
-
-    water_rgb_low: tuple[float, float, float] = (0.0, 0.15, 0.2)
-    """Lower corner of the water (fog) colour box."""
-    water_rgb_high: tuple[float, float, float] = (0.15, 0.45, 0.5)
-    """Upper corner of the water (fog) colour box."""
-    fog_end: tuple[float, float] = (14.0, 40.0)
-    """Range of the distance where fog becomes opaque (m); lower is murkier."""
-    light: tuple[float, float] = (0.3, 0.8)
-    """Range of the sun's diffuse intensity."""
-    gate_rgb_jitter: float = 0.12
-    """Max per-channel jitter of the gate colour."""
-    start_xy: float = 0.12
-    """Half-range of the start-position jitter (m); below half the lane gap, so fish never overlap."""
-    start_yaw: float = 0.15
-    """Half-range of the start-heading jitter (rad)."""
+__all__ = ["MOTION_MODES", "FishSchool", "Randomization"]
 
 
 class FishSchool:
     """N fish swimming one track in one shared MuJoCo simulation.
 
-    Args are documented on :class:`fishbot.envs.fish_gates_v0.FishGatesEnv`.
+    The wrappers' user documentation is on :class:`fishbot.envs.fish_gates_v0.FishGatesEnv`.
+
+    Args:
+        task: track name (``fishbot.tracks.TRACKS``) or a ``TrackSpec``.
+        n_fish: number of fish (>= 1).
+        motion_mode: ``"kinematic"`` or ``"dynamic"`` (:data:`fishbot.sim.motion.MOTION_MODES`).
+        fpv_width: FPV image width (pixels).
+        fpv_height: FPV image height (pixels).
+        observe_fpv: the observation includes the FPV image.
+        observe_gate_pose: the observation includes the gate-pose label.
+        randomize: draw ``randomization`` at every reset.
+        randomization: the randomisation ranges (default :class:`Randomization`).
+        gate_width: opening width override (m).
+        gate_height: opening height override (m).
+        control_dt: control period (s), in (0, 1].
+        substeps: physics steps per control step.
+        max_episode_steps: time limit in steps (default: the path length at 0.4 m/s plus 20 s).
+        task_params: the episode rules (default :class:`TaskParams`).
+        scene: look and sensors (its FPV size and timestep are replaced by the arguments above).
     """
 
     def __init__(
         self,
-        task: str | TrackSpec = "noisy_s_curve",
+        *,
+        task: str | TrackSpec = DEFAULT_TRACK,
         n_fish: int = 1,
         motion_mode: str = "kinematic",
-        fpv_width: int = 64,
-        fpv_height: int = 64,
+        fpv_width: int = schema.FPV_WIDTH,
+        fpv_height: int = schema.FPV_HEIGHT,
         observe_fpv: bool = True,
         observe_gate_pose: bool = False,
         randomize: bool = False,
@@ -114,11 +103,9 @@ class FishSchool:
         self.randomization = randomization or Randomization()
         self.control_dt = control_dt
         self.substeps = substeps
-        self.params = task_params or TaskParams()
-        base_scene = scene or sc.SceneConfig()
         self.scene_config = sc.SceneConfig(
             **{
-                **asdict(base_scene),
+                **asdict(scene or sc.SceneConfig()),
                 "fpv_width": fpv_width,
                 "fpv_height": fpv_height,
                 "timestep": control_dt / substeps,
@@ -126,201 +113,122 @@ class FishSchool:
         )
         self.lanes = sc.lane_offsets(self.n_fish, spec.gate)
         self.default_start = sc.fish_start_poses(self.track, self.n_fish)
-        xml = sc.build_mjcf(self.track, self.n_fish, self.scene_config)
+        cfg = self.scene_config
         self.physics = FishPhysics(
-            xml,
+            sc.build_mjcf(self.track, self.n_fish, cfg),
             self.n_fish,
-            (self.scene_config.fpv_height, self.scene_config.fpv_width),
-            (self.scene_config.overview_height, self.scene_config.overview_width),
+            (cfg.fpv_height, cfg.fpv_width),
+            (cfg.overview_height, cfg.overview_width),
         )
-        m = self.physics.model
-        self._hull_geoms = np.array([m.geom(f"{sc.fish_body(i)}_hull").id for i in range(self.n_fish)])
-        self._gate_mat = m.material("gate_mat").id
-        self._sun = m.light("sun").id
-        self.max_episode_steps = max_episode_steps or math.ceil(
-            (path_length(self.track) / MIN_MEAN_SPEED + 20.0) / control_dt
+        self.motion = make_motion(motion_mode, self.default_start, control_dt, substeps)
+        self.task = GateTask(
+            self.track,
+            self.n_fish,
+            self.lanes,
+            task_params or TaskParams(),
+            control_dt,
+            max_episode_steps or default_episode_steps(self.track, control_dt),
         )
-        self.controller = MotionController(self.n_fish, control_dt)
         self.rng = np.random.default_rng()
-        self.tracker: GateTracker
         self.randomization_values: dict[str, list[float] | float] = {}
-        self._reset_state()
+        self._last_fpv: list[np.ndarray | None] = [None] * self.n_fish
 
     # --- episode ----------------------------------------------------------------------------------
-    def _reset_state(self) -> None:
-        n = self.n_fish
-        self.steps = 0
-        self.done = np.zeros(n, dtype=bool)
-        self.success = np.zeros(n, dtype=bool)
-        self.reason = np.array([""] * n, dtype=object)
-        self.diverged = np.zeros(n, dtype=bool)
-        # The true state after the last step, read once per step (both modes): pose η, body velocity ν.
-        self._pose = self.default_start.copy()
-        self._vel = np.zeros((n, 6))
-        self._last_fpv: list[np.ndarray | None] = [None] * n
-        self.tracker = GateTracker(self.track, n, self.params, self.control_dt, self.lanes)
-        self._warnings = 0
-
     def reset(self, seed: int | None = None) -> None:
         """Start a new episode; ``seed`` re-seeds the school's generator (all fish share it)."""
         if seed is not None:
             self.rng = np.random.default_rng(seed)
-        self._reset_state()
+        self.task.reset()
+        self._last_fpv = [None] * self.n_fish
         start = self.default_start.copy()
-        m = self.physics.model
-        m.geom_contype[self._hull_geoms] = 1
-        m.geom_conaffinity[self._hull_geoms] = 1
+        self.physics.set_fish_contacts(slice(None), enabled=True)
         if self.randomize:
-            start = self._apply_randomization(start)
+            draw = RandomizationDraw.sample(self.randomization, self.n_fish, self.rng)
+            gate_rgb = np.clip(np.asarray(self.scene_config.gate_rgb) + draw.gate_rgb_jitter, 0, 1)
+            self.physics.set_appearance(draw.water_rgb, draw.fog_end, draw.light, gate_rgb)
+            start = draw.start_poses(start)
+            self.randomization_values = draw.info()
         self.physics.reset(start)
-        self._pose = self.physics.poses()
-        self._vel = np.zeros((self.n_fish, 6))
-        self.controller.reset()
+        self.motion.reset(self.physics)
 
-    def _apply_randomization(self, start: np.ndarray) -> np.ndarray:
-        r, rng, m = self.randomization, self.rng, self.physics.model
-        water = rng.uniform(r.water_rgb_low, r.water_rgb_high)
-        fog_end = rng.uniform(*r.fog_end)
-        light = rng.uniform(*r.light)
-        jitter = rng.uniform(-r.gate_rgb_jitter, r.gate_rgb_jitter, size=3)
-        m.vis.rgba.fog[:3] = water
-        m.vis.rgba.haze[:3] = np.minimum(water + 0.15, 1.0)
-        m.vis.map.fogend = fog_end
-        m.light_diffuse[self._sun] = light
-        # The gates take their colour from their material (geom rgba must stay MuJoCo's default).
-        m.mat_rgba[self._gate_mat, :3] = np.clip(np.asarray(self.scene_config.gate_rgb) + jitter, 0, 1)
-        d_xy = rng.uniform(-r.start_xy, r.start_xy, size=(self.n_fish, 2))
-        d_yaw = rng.uniform(-r.start_yaw, r.start_yaw, size=self.n_fish)
-        start = start.copy()
-        start[:, :2] += d_xy
-        start[:, 5] = kinematics.wrap_angle(start[:, 5] + d_yaw)
-        self.randomization_values = {
-            "water_rgb": water.tolist(),
-            "fog_end": float(fog_end),
-            "light": float(light),
-            "gate_rgb_jitter": jitter.tolist(),
-            "start_dxy": d_xy.tolist(),
-            "start_dyaw": d_yaw.tolist(),
-        }
-        return start
+    def step(self, command: np.ndarray) -> dict[str, np.ndarray]:
+        """Advance one control step.
 
-    # --- stepping ---------------------------------------------------------------------------------
-    def validate_action(self, action: np.ndarray) -> np.ndarray:
-        """Check shape and finiteness, then clip to the documented bounds."""
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (self.n_fish, 4):
-            raise ValueError(
-                f"action must have shape ({self.n_fish}, 4) = (n_fish, [u, v, w, r]), got {a.shape}"
-            )
-        if not np.isfinite(a).all():
-            bad = sorted({int(i) for i in np.argwhere(~np.isfinite(a))[:, 0]})
-            raise ValueError(
-                f"action for fish {bad} contains NaN or inf: {a[bad].tolist()}; every component must be a "
-                f"finite number (bounds low={schema.ACTION_LOW.tolist()}, high={schema.ACTION_HIGH.tolist()})"
-            )
-        return np.clip(a, schema.ACTION_LOW, schema.ACTION_HIGH)
+        Args:
+            command: (N, 4) float64 ``[u, v, w, r]`` within the bounds, as
+                :func:`fishbot.envs.spaces.validate_action` returns it (fish already done ignore it).
 
-    def step(self, action: np.ndarray) -> dict[str, np.ndarray]:
-        """Advance one control step. Returns per-fish arrays (see the env docstrings)."""
-        cmd = self.validate_action(action)
-        active = ~self.done
-        all_active = bool(active.all())
-        if not all_active:
-            cmd[~active] = 0.0
-        ph = self.physics
-        pose = self._pose
-        diverged_now = False
-        if self.motion_mode == "kinematic":
-            nu = np.zeros((self.n_fish, 6))
-            nu[:, :3] = cmd[:, :3]
-            nu[:, 5] = cmd[:, 3]
-            nu[:, 3] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 3]
-            nu[:, 4] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 4]
-            if not all_active:
-                nu[~active] = 0.0
-            try:
-                new_pose = kinematics.integrate(pose, nu, self.control_dt)
-            except kinematics.KinematicSingularityError:
-                new_pose, diverged_now = pose, True
-            if not np.isfinite(new_pose).all():
-                new_pose, diverged_now = pose, True
-            # qvel only informs MuJoCo-side readers (mj_fwdPosition ignores it): zero keeps it cheap.
-            ph.set_poses(new_pose)
-            ph.forward_kinematics()
-            new_vel = nu
-        else:
-            ph.set_servo_targets(self.controller.servo_targets(cmd, self._vel))
-            ph.step(self.substeps)
-            warnings = int(ph.data.warning.number[_DIVERGENCE_WARNINGS].sum())
-            if warnings > self._warnings or not ph.is_finite():
-                diverged_now = True
-            self._warnings = warnings
-            new_pose, new_vel = (pose, self._vel) if diverged_now else (ph.poses(), ph.body_velocities())
-        self.steps += 1
-        # A blown-up state never counts a gate: the fish stays where it was.
-        events = self.tracker.update(pose[:, :3], new_pose[:, :3], ph.contact_flags(), active)
-        self._pose, self._vel = new_pose, new_vel
-        if not (events["eventful"] or diverged_now or self.steps >= self.max_episode_steps):
-            # The common step: nothing passed, hit or ended (skips a dozen small-array operations).
-            zeros, no = np.zeros(self.n_fish), np.zeros(self.n_fish, dtype=bool)
-            return {
-                "reward": zeros,
-                "reward_gate": zeros,
-                "reward_collision": zeros.copy(),
-                "terminated": no,
-                "truncated": no.copy(),
-                "active": active,
-            }
-        n_targets = self.tracker.n_targets
-        r_gate = events["passed_now"] / n_targets
-        r_coll = -self.params.collision_penalty * events["new_collisions"]
-        reward = r_gate + r_coll
-        finished = self.tracker.finished() & active
-        all_passed = self.tracker.passed >= n_targets
-        terminated = active & (finished | events["out_of_arena"] | events["stuck"] | diverged_now)
-        truncated = active & ~terminated & (self.steps >= self.max_episode_steps)
-        self.success |= all_passed & active
-        for i in np.flatnonzero(terminated | truncated):
-            if diverged_now:
-                self.reason[i] = "diverged"
-            elif finished[i]:
-                self.reason[i] = "success" if all_passed[i] else "track_end"
-            elif events["out_of_arena"][i]:
-                self.reason[i] = "out_of_arena"
-            elif events["stuck"][i]:
-                self.reason[i] = "stuck"
-            else:
-                self.reason[i] = "time_limit"
-        if diverged_now:
-            self.diverged |= active
-        newly_done = terminated | truncated
-        if newly_done.any():
-            self.done |= newly_done
+        Returns:
+            Per-fish arrays ``reward``, ``reward_gate``, ``reward_collision``, ``terminated``,
+            ``truncated``, ``active``, ``newly_done`` (see :meth:`GateTask.step`).
+        """
+        active = ~self.task.done
+        if not active.all():
+            command = np.where(active[:, None], command, 0.0)
+        prev = self.motion.poses
+        diverged = self.motion.advance(self.physics, command, active)
+        # A blown-up step leaves the poses as they were, so it never counts a gate.
+        new = self.motion.poses
+        out = self.task.step(prev[:, :3], new[:, :3], self.physics.contact_flags(), active, diverged)
+        if out["newly_done"].any():
             # Finished fish stay where they are as ghosts: no contacts, so they never block the others.
-            ph.model.geom_contype[self._hull_geoms[newly_done]] = 0
-            ph.model.geom_conaffinity[self._hull_geoms[newly_done]] = 0
-        return {
-            "reward": reward,
-            "reward_gate": r_gate,
-            "reward_collision": r_coll,
-            "terminated": terminated,
-            "truncated": truncated,
-            "active": active,
-        }
+            self.physics.set_fish_contacts(out["newly_done"], enabled=False)
+        return out
+
+    # --- the task's state, read through the school ------------------------------------------------
+    @property
+    def params(self) -> TaskParams:
+        """The episode rules."""
+        return self.task.params
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Time limit in steps."""
+        return self.task.max_episode_steps
+
+    @property
+    def tracker(self) -> GateTracker:
+        """Per-fish gate progress of the current episode."""
+        return self.task.tracker
+
+    @property
+    def steps(self) -> int:
+        """Control steps taken in the current episode."""
+        return self.task.steps
+
+    @property
+    def done(self) -> np.ndarray:
+        """(N,) bool: the fish whose episode has ended."""
+        return self.task.done
+
+    @property
+    def success(self) -> np.ndarray:
+        """(N,) bool: the fish that passed every gate."""
+        return self.task.success
+
+    @property
+    def reason(self) -> np.ndarray:
+        """(N,) object array of termination reasons (``""`` while running)."""
+        return self.task.reason
+
+    @property
+    def diverged(self) -> np.ndarray:
+        """(N,) bool: the fish whose episode ended in a diverged simulation."""
+        return self.task.diverged
 
     # --- observations -----------------------------------------------------------------------------
     def fish_state(self) -> np.ndarray:
         """``observation.state`` (N, 8): [u, v, w, p, q, r, roll, pitch] (schema.STATE_NAMES)."""
-        return np.concatenate([self._vel, self._pose[:, 3:5]], axis=1).astype(np.float32)
+        return np.concatenate([self.motion.velocities, self.motion.poses[:, 3:5]], axis=1).astype(np.float32)
 
     def poses(self) -> np.ndarray:
         """True fish poses (N, 6) [x, y, z, roll, pitch, yaw]."""
-        return self._pose.copy()
+        return self.motion.poses.copy()
 
     def gate_pose(self) -> np.ndarray:
         """Gate-pose label (N, 4) of each fish's target gate (its lane's aim point is not used)."""
-        pose = self._pose
-        g = self.tracker.target_gates()
+        pose = self.motion.poses
+        g = self.task.target_gates()
         return gate_pose_label(
             pose[:, :3],
             kinematics.rotation_S(pose[:, 3:]),
@@ -331,55 +239,16 @@ class FishSchool:
 
     def fpv(self, i: int) -> np.ndarray:
         """FPV frame of fish ``i``; a finished fish keeps its last frame (nothing to see, no cost)."""
-        if self.done[i] and self._last_fpv[i] is not None:
-            return self._last_fpv[i]
+        last = self._last_fpv[i]
+        if last is not None and self.task.done[i]:
+            return last
         img = self.physics.render_fpv(i)
         self._last_fpv[i] = img
         return img
 
-    def observation(self, i: int) -> dict:
-        """The observation dict of fish ``i`` (keys as documented on the env)."""
-        obs: dict = {}
-        if self.observe_fpv:
-            obs["pixels"] = {"fpv": self.fpv(i)}
-        obs["agent_pos"] = self.fish_state()[i]
-        if self.observe_gate_pose:
-            obs["gate_pose"] = self.gate_pose()[i]
-        return obs
-
     def info(self, fish: int | None = None) -> dict:
         """Per-fish info arrays, or Python scalars of one ``fish`` (the single-fish env's ``info``)."""
-        t = self.tracker
-        if fish is not None:
-            i = fish
-            return {
-                "is_success": bool(self.success[i]),
-                "gates_passed": int(t.passed[i]),
-                "gates_missed": int(t.missed[i]),
-                "n_gates": t.n_targets,
-                "collisions": int(t.gate_collisions[i] + t.fish_collisions[i]),
-                "gate_collisions": int(t.gate_collisions[i]),
-                "fish_collisions": int(t.fish_collisions[i]),
-                "seabed_contacts": int(t.seabed_contacts[i]),
-                "fish_pose": self._pose[i].copy(),
-                "target_gate": int(t.target[i]),
-                "diverged": bool(self.diverged[i]),
-                "termination": str(self.reason[i]),
-            }
-        return {
-            "is_success": self.success.copy(),
-            "gates_passed": t.passed.copy(),
-            "gates_missed": t.missed.copy(),
-            "n_gates": np.full(self.n_fish, t.n_targets),
-            "collisions": t.gate_collisions + t.fish_collisions,
-            "gate_collisions": t.gate_collisions.copy(),
-            "fish_collisions": t.fish_collisions.copy(),
-            "seabed_contacts": t.seabed_contacts.copy(),
-            "fish_pose": self.poses(),
-            "target_gate": t.target.copy(),
-            "diverged": self.diverged.copy(),
-            "termination": self.reason.copy(),
-        }
+        return self.task.info(self.motion.poses, fish)
 
     def render_chase(self, i: int) -> np.ndarray:
         """Chase-camera frame behind fish ``i`` (fog on, as the fish sees the water)."""

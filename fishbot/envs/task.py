@@ -1,20 +1,28 @@
-"""Task logic over the physics: gate passing, collisions, progress.
+"""Task logic over the physics: gate passing, collisions, progress, rewards and episode ends.
 
-None of it touches MuJoCo, so the gate rules are unit-tested with hand-made positions
-(``tests/envs/test_task.py``). The per-step tracker works fish by fish in scalar Python: a school has
-a handful of fish, and small-array numpy costs more than the arithmetic.
+:class:`GateTask` is the task of ``FishGates-v0`` (dm_control's task half): per step it takes the
+fish's moves and contacts, and gives rewards, terminations and the task's ``info`` entries; its
+:class:`GateTracker` keeps the per-fish progress. None of it touches MuJoCo, so the gate rules are
+unit-tested with hand-made positions (``tests/envs/test_task.py``). The per-step tracker works fish
+by fish in scalar Python: a school has a handful of fish, and small-array numpy costs more than the
+arithmetic.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from fishbot.geometry import gate_frames
+from fishbot.geometry import gate_frames, path_length
 from fishbot.tracks import Track
 
 PASS, MISS, NONE = 1, -1, 0
+MIN_MEAN_SPEED = 0.4
+"""Default time limit: the path length at this speed (m/s), plus 20 s."""
+TERMINATION_REASONS = ("success", "track_end", "out_of_arena", "stuck", "diverged", "time_limit")
+"""Values of ``info["termination"]`` once a fish is done (``""`` before)."""
 
 
 def crossing(
@@ -204,4 +212,181 @@ class GateTracker:
             "out_of_arena": out,
             "stuck": stuck,
             "eventful": eventful,
+        }
+
+
+def default_episode_steps(track: Track, control_dt: float) -> int:
+    """The default time limit in steps: the path length at ``MIN_MEAN_SPEED``, plus 20 s.
+
+    Args:
+        track: the track.
+        control_dt: control period (s).
+
+    Returns:
+        The number of control steps.
+    """
+    return math.ceil((path_length(track) / MIN_MEAN_SPEED + 20.0) / control_dt)
+
+
+class GateTask:
+    """The gate-course task for N fish: rewards, episode ends and the task's part of ``info``.
+
+    ``reward = reward_gate + reward_collision``: ``1 / n_gates`` per gate passed and
+    ``-collision_penalty`` per new frame or fish contact. A fish terminates when it has no gate left
+    (``success`` if it passed them all, else ``track_end``), leaves the arena (``out_of_arena``),
+    makes no progress for ``stuck_time`` (``stuck``) or the simulation diverges (``diverged``, every
+    active fish); it is truncated at ``max_episode_steps`` (``time_limit``). Done fish stay done
+    until :meth:`reset`.
+
+    Args:
+        track: the track.
+        n_fish: number of fish.
+        lanes: (N,) lateral offset of each fish's aim point in the gate opening (m).
+        params: the episode rules.
+        control_dt: control period (s).
+        max_episode_steps: time limit in steps.
+    """
+
+    def __init__(
+        self,
+        track: Track,
+        n_fish: int,
+        lanes: np.ndarray,
+        params: TaskParams,
+        control_dt: float,
+        max_episode_steps: int,
+    ):
+        self.track = track
+        self.n_fish = n_fish
+        self.lanes = lanes
+        self.params = params
+        self.control_dt = control_dt
+        self.max_episode_steps = max_episode_steps
+        self.tracker: GateTracker
+        self.reset()
+
+    def reset(self) -> None:
+        """Start a new episode: no gate passed, no fish done, step 0."""
+        n = self.n_fish
+        self.steps = 0
+        self.done = np.zeros(n, dtype=bool)
+        self.success = np.zeros(n, dtype=bool)
+        self.reason = np.array([""] * n, dtype=object)
+        self.diverged = np.zeros(n, dtype=bool)
+        self.tracker = GateTracker(self.track, n, self.params, self.control_dt, self.lanes)
+
+    def step(
+        self,
+        prev_pos: np.ndarray,
+        new_pos: np.ndarray,
+        contacts: np.ndarray,
+        active: np.ndarray,
+        diverged: bool,
+    ) -> dict[str, np.ndarray]:
+        """Score one control step.
+
+        Args:
+            prev_pos: (N, 3) fish positions before the step.
+            new_pos: (N, 3) positions after it.
+            contacts: (N, 3) bool contact flags (gate frame, fish, seabed), as ``FishPhysics`` gives.
+            active: (N,) bool, the fish that were in their episode during the step.
+            diverged: the simulation diverged this step.
+
+        Returns:
+            Per-fish arrays ``reward``, ``reward_gate``, ``reward_collision``, ``terminated``,
+            ``truncated``, ``active``, and ``newly_done`` (the fish that ended now).
+        """
+        self.steps += 1
+        events = self.tracker.update(prev_pos, new_pos, contacts, active)
+        if not (events["eventful"] or diverged or self.steps >= self.max_episode_steps):
+            # The common step: nothing passed, hit or ended (skips a dozen small-array operations).
+            zeros, no = np.zeros(self.n_fish), np.zeros(self.n_fish, dtype=bool)
+            return {
+                "reward": zeros,
+                "reward_gate": zeros,
+                "reward_collision": zeros.copy(),
+                "terminated": no,
+                "truncated": no.copy(),
+                "active": active,
+                "newly_done": no,
+            }
+        n_targets = self.tracker.n_targets
+        r_gate = events["passed_now"] / n_targets
+        r_coll = -self.params.collision_penalty * events["new_collisions"]
+        finished = self.tracker.finished() & active
+        all_passed = self.tracker.passed >= n_targets
+        terminated = active & (finished | events["out_of_arena"] | events["stuck"] | diverged)
+        truncated = active & ~terminated & (self.steps >= self.max_episode_steps)
+        self.success |= all_passed & active
+        for i in np.flatnonzero(terminated | truncated):
+            if diverged:
+                self.reason[i] = "diverged"
+            elif finished[i]:
+                self.reason[i] = "success" if all_passed[i] else "track_end"
+            elif events["out_of_arena"][i]:
+                self.reason[i] = "out_of_arena"
+            elif events["stuck"][i]:
+                self.reason[i] = "stuck"
+            else:
+                self.reason[i] = "time_limit"
+        if diverged:
+            self.diverged |= active
+        newly_done = terminated | truncated
+        self.done |= newly_done
+        return {
+            "reward": r_gate + r_coll,
+            "reward_gate": r_gate,
+            "reward_collision": r_coll,
+            "terminated": terminated,
+            "truncated": truncated,
+            "active": active,
+            "newly_done": newly_done,
+        }
+
+    def target_gates(self) -> np.ndarray:
+        """(N,) index of each fish's target gate (the last gate once finished)."""
+        return self.tracker.target_gates()
+
+    def info(self, fish_pose: np.ndarray, fish: int | None = None) -> dict:
+        """The env's ``info``: per-fish arrays, or Python scalars of one ``fish``.
+
+        Args:
+            fish_pose: (N, 6) true fish poses to report (copied).
+            fish: one fish's index, or None for every fish.
+
+        Returns:
+            ``is_success``, ``gates_passed``, ``gates_missed``, ``n_gates``, ``collisions``,
+            ``gate_collisions``, ``fish_collisions``, ``seabed_contacts``, ``fish_pose``,
+            ``target_gate``, ``diverged``, ``termination``.
+        """
+        t = self.tracker
+        if fish is not None:
+            i = fish
+            return {
+                "is_success": bool(self.success[i]),
+                "gates_passed": int(t.passed[i]),
+                "gates_missed": int(t.missed[i]),
+                "n_gates": t.n_targets,
+                "collisions": int(t.gate_collisions[i] + t.fish_collisions[i]),
+                "gate_collisions": int(t.gate_collisions[i]),
+                "fish_collisions": int(t.fish_collisions[i]),
+                "seabed_contacts": int(t.seabed_contacts[i]),
+                "fish_pose": fish_pose[i].copy(),
+                "target_gate": int(t.target[i]),
+                "diverged": bool(self.diverged[i]),
+                "termination": str(self.reason[i]),
+            }
+        return {
+            "is_success": self.success.copy(),
+            "gates_passed": t.passed.copy(),
+            "gates_missed": t.missed.copy(),
+            "n_gates": np.full(self.n_fish, t.n_targets),
+            "collisions": t.gate_collisions + t.fish_collisions,
+            "gate_collisions": t.gate_collisions.copy(),
+            "fish_collisions": t.fish_collisions.copy(),
+            "seabed_contacts": t.seabed_contacts.copy(),
+            "fish_pose": fish_pose.copy(),
+            "target_gate": t.target.copy(),
+            "diverged": self.diverged.copy(),
+            "termination": self.reason.copy(),
         }

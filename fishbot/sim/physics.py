@@ -1,22 +1,14 @@
-"""Physics accessors over one compiled scene (dm_control's split: named, read-only views here; task
-logic lives in :mod:`fishbot.envs.task`).
+"""Physics accessors over one compiled scene (dm_control's split: named views here; the motion
+models live in :mod:`fishbot.sim.motion`, task logic in :mod:`fishbot.envs.task`).
 
 ``FishPhysics`` owns the ``MjModel``/``MjData`` of a scene with N fish and the gates, and exposes:
 fish poses and body velocities (vectorised over fish), pose writes for the kinematic mode, raw
-actuator writes for the dynamic mode, per-fish contact classification, and cached renderers for the
-FPV and overview cameras. Nothing in here knows about gates being *passed* or rewards.
+actuator writes for the dynamic mode, per-fish contact classification, the divergence warning
+count, the few appearance and contact switches the env flips, and cached renderers for the FPV and
+overview cameras. Nothing in here knows about gates being *passed* or rewards.
 """
 
 from __future__ import annotations
-
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported; forkserver workers inherit it
-# Mesa's software rasteriser (llvmpipe, the CPU fallback) renders a 64×64 frame faster in the calling
-# thread than with worker threads, which also steal the Python thread's core on small machines:
-# 1.3-1.5× more raw render steps/s here (LP_NUM_THREADS=0 vs 2, scripts/benchmark_env.py).
-# No effect on GPU drivers.
-os.environ.setdefault("LP_NUM_THREADS", "0")
 
 import mujoco
 import numpy as np
@@ -26,6 +18,15 @@ from fishbot.sim.kinematics import body_velocity, wrap_angle
 
 OWNER_SEABED = -2
 OWNER_GATE = -1
+DIVERGENCE_WARNINGS = [
+    int(w)
+    for w in (
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+    )
+]
+"""MuJoCo warnings that mean the simulation blew up (bad accelerations, velocities or positions)."""
 
 
 class FishPhysics:
@@ -64,6 +65,9 @@ class FishPhysics:
             owner[geom_body == m.body(f"{sc.fish_body(i)}_keel").id] = i
         owner[m.geom("seabed").id] = OWNER_SEABED
         self.geom_owner = owner
+        self._hull_geoms = np.array([m.geom(f"{sc.fish_body(i)}_hull").id for i in range(n_fish)])
+        self._gate_mat = m.material("gate_mat").id
+        self._sun = m.light("sun").id
         self._fpv_size = fpv_size
         self._overview_size = overview_size
         self._fpv_renderer: mujoco.Renderer | None = None
@@ -101,6 +105,32 @@ class FishPhysics:
     def is_finite(self) -> bool:
         """False once the simulation state holds a NaN or inf (a diverged simulation)."""
         return bool(np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all())
+
+    def divergence_warnings(self) -> int:
+        """How often MuJoCo has flagged bad accelerations, velocities or positions since the reset."""
+        return int(self.data.warning.number[DIVERGENCE_WARNINGS].sum())
+
+    # --- scene switches -------------------------------------------------------------------------
+    def set_fish_contacts(self, fish: np.ndarray | slice, enabled: bool) -> None:
+        """Switch the hull contacts of the ``fish`` (indices, mask or slice) on or off."""
+        hulls = self._hull_geoms[fish]
+        self.model.geom_contype[hulls] = int(enabled)
+        self.model.geom_conaffinity[hulls] = int(enabled)
+
+    def set_appearance(
+        self, water_rgb: np.ndarray, fog_end: float, light: float, gate_rgb: np.ndarray
+    ) -> None:
+        """Water (fog) colour, fog distance (m), sun intensity and gate colour of the renders.
+
+        The haze is the water colour lightened by 0.15. The gates take their colour from their
+        material, so geom rgba stays MuJoCo's default.
+        """
+        m = self.model
+        m.vis.rgba.fog[:3] = water_rgb
+        m.vis.rgba.haze[:3] = np.minimum(water_rgb + 0.15, 1.0)
+        m.vis.map.fogend = fog_end
+        m.light_diffuse[self._sun] = light
+        m.mat_rgba[self._gate_mat, :3] = gate_rgb
 
     # --- actuation ------------------------------------------------------------------------------
     def set_servo_targets(self, targets: np.ndarray) -> None:
@@ -145,7 +175,7 @@ class FishPhysics:
         if self._fpv_renderer is None:
             h, w = self._fpv_size
             self._fpv_renderer = mujoco.Renderer(self.model, h, w)
-            # Fog is a renderer flag, not a model option (LEROBOT_NOTES render-cost note).
+            # Fog is a renderer flag, not a model option: the renderer must switch it on.
             self._fpv_renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = 1
         return self._fpv_renderer
 

@@ -1,0 +1,93 @@
+"""What both ``FishGates-v0`` wrappers share: one fish's spaces, the observation builder, the action check.
+
+Observation keys come from :mod:`fishbot.schema` (``ENV_KEY_PIXELS``/``ENV_CAMERA``,
+``ENV_KEY_STATE``, ``ENV_KEY_GATE_POSE``); LeRobot's ``features_map`` maps them to the dataset keys.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from gymnasium import spaces
+
+from fishbot import schema
+
+if TYPE_CHECKING:
+    from fishbot.envs.school import FishSchool
+
+
+def single_spaces(school: FishSchool) -> tuple[spaces.Dict, spaces.Box]:
+    """One fish's observation and action spaces.
+
+    Args:
+        school: the simulation (its FPV size and observation switches).
+
+    Returns:
+        ``(observation_space, action_space)``.
+    """
+    obs: dict[str, spaces.Space] = {}
+    if school.observe_fpv:
+        h, w = school.scene_config.fpv_height, school.scene_config.fpv_width
+        obs[schema.ENV_KEY_PIXELS] = spaces.Dict(
+            {schema.ENV_CAMERA: spaces.Box(0, 255, (h, w, 3), dtype=np.uint8)}
+        )
+    obs[schema.ENV_KEY_STATE] = spaces.Box(-np.inf, np.inf, (len(schema.STATE_NAMES),), dtype=np.float32)
+    if school.observe_gate_pose:
+        obs[schema.ENV_KEY_GATE_POSE] = spaces.Box(
+            -np.inf, np.inf, (len(schema.GATE_POSE_NAMES),), dtype=np.float32
+        )
+    return spaces.Dict(obs), spaces.Box(schema.ACTION_LOW, schema.ACTION_HIGH, dtype=np.float32)
+
+
+def build_observation(school: FishSchool, fish: int | None = None) -> dict:
+    """The observation dict of one ``fish``, or of every fish batched along a first axis.
+
+    Args:
+        school: the simulation.
+        fish: a fish index (``FishGatesEnv``), or None for all fish (``FishSchoolVectorEnv``).
+
+    Returns:
+        ``{pixels: {fpv: uint8 (…, H, W, 3)}}`` when the school observes FPV, ``agent_pos``
+        float32 (…, 8) and, when it observes the gate pose, ``gate_pose`` float32 (…, 4).
+    """
+    obs: dict = {}
+    if school.observe_fpv:
+        img = np.stack([school.fpv(i) for i in range(school.n_fish)]) if fish is None else school.fpv(fish)
+        obs[schema.ENV_KEY_PIXELS] = {schema.ENV_CAMERA: img}
+    state = school.fish_state()
+    obs[schema.ENV_KEY_STATE] = state if fish is None else state[fish]
+    if school.observe_gate_pose:
+        gate = school.gate_pose()
+        obs[schema.ENV_KEY_GATE_POSE] = gate if fish is None else gate[fish]
+    return obs
+
+
+def validate_action(action: np.ndarray, n_fish: int | None) -> np.ndarray:
+    """The one action check of both envs: shape, finiteness, then clipping to the bounds.
+
+    Args:
+        action: one fish's ``[u, v, w, r]`` (4,) when ``n_fish`` is None, else (n_fish, 4).
+        n_fish: the batch size the action must have, or None for a single fish's action.
+
+    Returns:
+        The (N, 4) float64 command clipped to ``schema.ACTION_LOW``/``ACTION_HIGH`` (N = 1 for a
+        single fish).
+
+    Raises:
+        ValueError: on a wrong shape or a NaN/inf component (out-of-bound values are clipped).
+    """
+    a = np.asarray(action, dtype=np.float64)
+    if n_fish is None:
+        if a.shape != (4,):
+            raise ValueError(f"action must have shape (4,) = [u, v, w, r], got {a.shape}")
+        a = a[None]
+    elif a.shape != (n_fish, 4):
+        raise ValueError(f"action must have shape ({n_fish}, 4) = (n_fish, [u, v, w, r]), got {a.shape}")
+    if not np.isfinite(a).all():
+        bad = sorted({int(i) for i in np.argwhere(~np.isfinite(a))[:, 0]})
+        raise ValueError(
+            f"action for fish {bad} contains NaN or inf: {a[bad].tolist()}; every component must be a "
+            f"finite number (bounds low={schema.ACTION_LOW.tolist()}, high={schema.ACTION_HIGH.tolist()})"
+        )
+    return np.clip(a, schema.ACTION_LOW, schema.ACTION_HIGH)
