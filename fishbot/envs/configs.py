@@ -10,12 +10,15 @@ from lerobot.envs.configs import EnvConfig
 
 from fishbot import schema
 from fishbot.envs.fish_gates_v0 import ENV_ID, FishSchoolVectorEnv
+from fishbot.tracks import DEFAULT_TRACK
 
 
 def _default_features() -> dict[str, PolicyFeature]:
     return {
         schema.KEY_ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(len(schema.ACTION_NAMES),)),
-        schema.ENV_KEY_IMAGE: PolicyFeature(type=FeatureType.VISUAL, shape=(64, 64, 3)),
+        schema.ENV_KEY_IMAGE: PolicyFeature(
+            type=FeatureType.VISUAL, shape=(schema.FPV_HEIGHT, schema.FPV_WIDTH, 3)
+        ),
         schema.ENV_KEY_STATE: PolicyFeature(type=FeatureType.STATE, shape=(len(schema.STATE_NAMES),)),
     }
 
@@ -40,7 +43,7 @@ class FishbotEnv(EnvConfig):
     and ``pc_success`` the share of fish that passed all of them.
     """
 
-    task: str | None = "noisy_s_curve"
+    task: str | None = DEFAULT_TRACK
     """Track name (fishbot.tracks.TRACKS): straight, s_curve, circle, noisy_s_curve, short."""
     fps: int = 10
     """Control rate (Hz); the env steps 1/fps seconds."""
@@ -48,9 +51,9 @@ class FishbotEnv(EnvConfig):
     """Number of fish in the scene (>= 1)."""
     motion_mode: str = "kinematic"
     """``kinematic`` (paper's Eq. 1-5) or ``dynamic`` (MuJoCo rigid body + motion controller)."""
-    fpv_width: int = 64
+    fpv_width: int = schema.FPV_WIDTH
     """FPV image width (pixels)."""
-    fpv_height: int = 64
+    fpv_height: int = schema.FPV_HEIGHT
     """FPV image height (pixels)."""
     randomize: bool = False
     """Domain randomisation (water colour, fog, light, gate colour, start pose) at every reset."""

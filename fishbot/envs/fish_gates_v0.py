@@ -21,8 +21,6 @@ from fishbot.tracks import DEFAULT_TRACK, TrackSpec
 
 ENV_ID = "fishbot/FishGates-v0"
 RENDER_CAMERAS = ("chase", "overview")
-
-
 WRAPPER_ARGS = ("render_mode", "render_camera", "n_fish", "num_envs")
 """Constructor arguments of the wrappers that are theirs; every other one is :class:`FishSchool`'s."""
 
@@ -60,7 +58,7 @@ class FishGatesEnv(gym.Env):
     ``Dict`` with ``pixels: {fpv: uint8 (H, W, 3)}`` (when ``observe_fpv``), ``agent_pos: float32 (8,)``
     = ``[u, v, w, p, q, r, roll, pitch]`` and, when ``observe_gate_pose``, ``gate_pose: float32 (4,)`` =
     ``[r, θ, ψ, φ_rel]`` of the next gate in the body frame (Bonatti's convention, see
-    :func:`fishbot.envs.task.gate_pose_label`). LeRobot maps them to ``observation.images.fpv``,
+    :func:`fishbot.geometry.gate_pose_label`). LeRobot maps them to ``observation.images.fpv``,
     ``observation.state`` and ``observation.gate_pose``.
 
     ## Rewards

@@ -92,7 +92,13 @@ def step_response(command: tuple[float, float, float, float], seconds: float = 6
     axis = COMMANDED_AXES[nonzero[0]]
     target = command[nonzero[0]]
     track = build_track(TRACKS["short"])
-    physics = FishPhysics(sc.build_mjcf(track, 1, sc.SceneConfig()), 1, (64, 64), (240, 320))
+    cfg = sc.SceneConfig()
+    physics = FishPhysics(
+        sc.build_mjcf(track, 1, cfg),
+        1,
+        (cfg.fpv_height, cfg.fpv_width),
+        (cfg.overview_height, cfg.overview_width),
+    )
     physics.reset(sc.fish_start_poses(track, 1))
     ctrl = MotionController(1, 0.1)
     cmd = np.array([command], dtype=np.float64)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fishbot import schema
 from fishbot.sim.kinematics import euler_to_quat
 from fishbot.tracks import GateSize, Track
 
@@ -65,9 +66,9 @@ ACTUATED_AXES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 class SceneConfig:
     """Look and sensors of the scene (anything the physics does not depend on)."""
 
-    fpv_width: int = 64
+    fpv_width: int = schema.FPV_WIDTH
     """FPV image width (pixels)."""
-    fpv_height: int = 64
+    fpv_height: int = schema.FPV_HEIGHT
     """FPV image height (pixels)."""
     fpv_fovy: float = 80.0
     """FPV vertical field of view (degrees)."""
@@ -129,7 +130,7 @@ def _fish_xml(i: int) -> str:
     body_mass = HULL_MASS + fin_total
     # Buoyancy acts at the centroid: gravcomp > 1 on the hull body lifts the keel's weight too, so the
     # fish is neutrally buoyant and the keel below gives a passive righting moment (MuJoCo's fluid
-    # model has no buoyancy, see ANCHORS.md).
+    # model has drag and added mass but no buoyancy).
     gravcomp = (body_mass + KEEL_MASS) / body_mass
     # The lift acts at the hull body's centre of mass, which the tail pulls aft: put the keel right
     # under it, or lift and ballast weight make a pitching couple.

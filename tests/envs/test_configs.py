@@ -29,7 +29,7 @@ def test_create_envs_single_and_school():
     school = envs["fishbot"][0]
     assert isinstance(school, FishSchoolVectorEnv) and school.num_envs == 3
     obs, _ = school.reset(seed=0)
-    assert obs["pixels"]["fpv"].shape == (3, 32, 32, 3)
+    assert obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA].shape == (3, 32, 32, 3)
     school.close()
 
 

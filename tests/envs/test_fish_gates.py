@@ -15,6 +15,11 @@ from fishbot.envs.task import TaskParams
 MODES = ["kinematic", "dynamic"]
 
 
+def fpv(obs: dict) -> np.ndarray:
+    """The FPV image(s) of an observation."""
+    return obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA]
+
+
 def rollout(env, actions, seed):
     obs, _ = env.reset(seed=seed)
     out = [obs]
@@ -39,8 +44,8 @@ def test_registered_id_and_metadata():
     env = gym.make(ENV_ID, task="short", render_mode="rgb_array")
     assert env.metadata["render_fps"] == 10
     obs, info = env.reset(seed=0)
-    assert obs["pixels"]["fpv"].shape == (64, 64, 3) and obs["pixels"]["fpv"].dtype == np.uint8
-    assert obs["agent_pos"].shape == (len(schema.STATE_NAMES),)
+    assert fpv(obs).shape == (64, 64, 3) and fpv(obs).dtype == np.uint8
+    assert obs[schema.ENV_KEY_STATE].shape == (len(schema.STATE_NAMES),)
     frame = env.render()
     assert frame.ndim == 3 and frame.dtype == np.uint8
     for key in ("is_success", "gates_passed", "collisions", "fish_pose", "n_gates"):
@@ -61,15 +66,15 @@ def test_same_seed_same_rollout_bit_identical(mode):
     obs_b, rew_b = rollout(b, actions, seed=123)
     assert rew_a == rew_b
     for oa, ob in zip(obs_a, obs_b, strict=True):
-        np.testing.assert_array_equal(oa["pixels"]["fpv"], ob["pixels"]["fpv"])
-        np.testing.assert_array_equal(oa["agent_pos"], ob["agent_pos"])
-        np.testing.assert_array_equal(oa["gate_pose"], ob["gate_pose"])
+        np.testing.assert_array_equal(fpv(oa), fpv(ob))
+        np.testing.assert_array_equal(oa[schema.ENV_KEY_STATE], ob[schema.ENV_KEY_STATE])
+        np.testing.assert_array_equal(oa[schema.ENV_KEY_GATE_POSE], ob[schema.ENV_KEY_GATE_POSE])
     # A different seed gives a different start (randomised pose and water).
     obs_c, _ = rollout(a, actions[:1], seed=124)
-    assert not np.array_equal(obs_c[0]["pixels"]["fpv"], obs_a[0]["pixels"]["fpv"])
+    assert not np.array_equal(fpv(obs_c[0]), fpv(obs_a[0]))
     # Re-seeding the same env reproduces the first run.
     obs_d, rew_d = rollout(a, actions, seed=123)
-    np.testing.assert_array_equal(obs_d[-1]["pixels"]["fpv"], obs_a[-1]["pixels"]["fpv"])
+    np.testing.assert_array_equal(fpv(obs_d[-1]), fpv(obs_a[-1]))
     assert rew_d == rew_a
 
 
@@ -78,12 +83,14 @@ def test_pickle_round_trip():
     clone = pickle.loads(pickle.dumps(env))
     o1, i1 = env.reset(seed=7)
     o2, i2 = clone.reset(seed=7)
-    np.testing.assert_array_equal(o1["pixels"]["fpv"], o2["pixels"]["fpv"])
+    np.testing.assert_array_equal(fpv(o1), fpv(o2))
     assert i1["randomization"] == i2["randomization"]
     vec = FishSchoolVectorEnv(n_fish=2, task="short")
     vclone = pickle.loads(pickle.dumps(vec))
     assert vclone.num_envs == 2
-    np.testing.assert_array_equal(vec.reset(seed=1)[0]["agent_pos"], vclone.reset(seed=1)[0]["agent_pos"])
+    np.testing.assert_array_equal(
+        vec.reset(seed=1)[0][schema.ENV_KEY_STATE], vclone.reset(seed=1)[0][schema.ENV_KEY_STATE]
+    )
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -158,8 +165,8 @@ def test_multi_fish_contacts_counted():
 def test_vector_env_batches_and_freezes_finished_fish():
     vec = FishSchoolVectorEnv(n_fish=3, task="short", motion_mode="kinematic", observe_gate_pose=True)
     obs, info = vec.reset(seed=[5, 6, 7])
-    assert obs["pixels"]["fpv"].shape == (3, 64, 64, 3)
-    assert obs["agent_pos"].shape == (3, 8) and obs["gate_pose"].shape == (3, 4)
+    assert fpv(obs).shape == (3, 64, 64, 3)
+    assert obs[schema.ENV_KEY_STATE].shape == (3, 8) and obs[schema.ENV_KEY_GATE_POSE].shape == (3, 4)
     assert vec.call("_max_episode_steps") == (vec._max_episode_steps,) * 3
     assert vec.call("task") == ("short",) * 3
     frames = FishSchoolVectorEnv(n_fish=3, task="short", render_mode="rgb_array").call("render")
@@ -221,8 +228,8 @@ def test_out_of_bound_actions_are_clipped():
             [schema.ACTION_HIGH[:1], schema.ACTION_LOW[1:2], schema.ACTION_HIGH[2:3], schema.ACTION_LOW[3:]]
         )
     )[0]
-    np.testing.assert_array_equal(oa["agent_pos"], ob["agent_pos"])
-    np.testing.assert_allclose(oa["agent_pos"][[0, 1, 2, 5]], [1.5, -0.5, 0.5, -1.0])
+    np.testing.assert_array_equal(oa[schema.ENV_KEY_STATE], ob[schema.ENV_KEY_STATE])
+    np.testing.assert_allclose(oa[schema.ENV_KEY_STATE][[0, 1, 2, 5]], [1.5, -0.5, 0.5, -1.0])
 
 
 def test_diverging_simulation_ends_episode_with_flag():
@@ -278,7 +285,7 @@ def test_randomised_gates_stay_red():
     for seed in range(5):
         env = FishGatesEnv(task="short", randomize=True)
         obs, info = env.reset(seed=seed)
-        img = obs["pixels"]["fpv"].astype(int)
+        img = fpv(obs).astype(int)
         red = (img[..., 0] - np.maximum(img[..., 1], img[..., 2])) > 50
         assert red.sum() > 20, (seed, info["randomization"])
         env.close()

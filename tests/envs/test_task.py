@@ -73,3 +73,33 @@ def test_gate_point_from_label_inverts_the_label():
     label = gate_pose_label(fish, R, att[:, 2], gates, rng.uniform(-3, 3, 20)).astype(np.float64)
     body = np.einsum("nji,nj->ni", R, gates - fish)
     np.testing.assert_allclose(gate_point_from_label(label), body, atol=1e-4)
+
+
+def test_gate_task_rewards_and_ends_on_hand_made_moves():
+    from fishbot.envs.task import GateTask, TaskParams
+    from fishbot.tracks import TRACKS, build_track
+
+    track = build_track(TRACKS["short"])
+    task = GateTask(track, 2, np.zeros(2), TaskParams(collision_penalty=0.5), 0.1, max_episode_steps=3)
+    g = track.gate_pos[track.sequence[0]]
+    normal = np.array([math.cos(track.gate_yaw[0]), math.sin(track.gate_yaw[0]), 0.0])
+    prev = np.stack([g - 0.1 * normal] * 2)
+    new = np.stack([g + 0.1 * normal, g - 0.05 * normal])  # fish 0 through gate 0, fish 1 short of it
+    contacts = np.zeros((2, 3), bool)
+    contacts[1, 1] = True  # fish 1 touches a fish
+    out = task.step(prev, new, contacts, np.ones(2, bool), diverged=False)
+    np.testing.assert_allclose(out["reward_gate"], [1 / 3, 0.0])
+    np.testing.assert_allclose(out["reward_collision"], [0.0, -0.5])
+    np.testing.assert_allclose(out["reward"], out["reward_gate"] + out["reward_collision"])
+    assert not out["terminated"].any() and not out["newly_done"].any()
+    info = task.info(np.zeros((2, 6)))
+    assert info["gates_passed"].tolist() == [1, 0] and info["fish_collisions"].tolist() == [0, 1]
+    assert task.info(np.zeros((2, 6)), fish=0)["target_gate"] == 1
+    task.step(new, new, contacts, np.ones(2, bool), diverged=False)
+    out = task.step(new, new, contacts, np.ones(2, bool), diverged=False)  # step 3 = the limit
+    assert out["truncated"].all() and task.done.all()
+    assert task.reason.tolist() == ["time_limit", "time_limit"]
+    task.reset()
+    out = task.step(prev, prev, np.zeros((2, 3), bool), np.array([True, False]), diverged=True)
+    assert out["terminated"].tolist() == [True, False]
+    assert task.reason.tolist() == ["diverged", ""] and task.diverged.tolist() == [True, False]
