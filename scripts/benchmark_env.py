@@ -49,11 +49,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco
 import numpy as np
 
+from fishbot import schema
 from fishbot.envs.fish_gates_v0 import FishGatesEnv, FishSchoolVectorEnv
+from fishbot.envs.school import FishSchool
 from fishbot.expert.gate_expert import GateExpert
 from fishbot.sim import scene as sc
+from fishbot.tracks import DEFAULT_TRACK
 
-TASK = "noisy_s_curve"
+TASK = DEFAULT_TRACK
 MAX_RECORD_STEPS = 5000
 GOAL_RATIO = 0.8
 
@@ -119,10 +122,14 @@ def make_env(mode: str, n_fish: int, fpv: tuple[int, int]) -> FishGatesEnv | Fis
     return FishSchoolVectorEnv(n_fish=n_fish, **kwargs)
 
 
+def school_of(env: FishGatesEnv | FishSchoolVectorEnv) -> FishSchool:
+    """The simulation behind either env."""
+    return env.unwrapped.school if isinstance(env, FishGatesEnv) else env.school
+
+
 def record(env: FishGatesEnv | FishSchoolVectorEnv, seed: int) -> Recording:
     """Run the expert once; keep the steps before the first fish finishes."""
-    school = env.unwrapped.school if isinstance(env, FishGatesEnv) else env.school
-    data = school.physics.data
+    data = school_of(env).physics.data
     single = isinstance(env, FishGatesEnv)
     expert = GateExpert.for_env(env)
     expert.reset()
@@ -235,7 +242,7 @@ class RawLoop:
 
 def check_replay(env: FishGatesEnv | FishSchoolVectorEnv, raw: RawLoop, seed: int, n: int = 50) -> float:
     """Max |qpos| difference between env and raw after ``n`` steps (both restarted; sanity check)."""
-    data = env.unwrapped.school.physics.data if isinstance(env, FishGatesEnv) else env.school.physics.data
+    data = school_of(env).physics.data
     loop = EnvLoop(env, raw.rec, seed)
     n = min(n, len(raw.rec.actions))
     loop.run(n)
@@ -249,7 +256,7 @@ def bench(
 ) -> Result:
     """Record, check the replay, warm up, then time ``rounds`` rounds of interleaved env/raw chunks."""
     env = make_env(mode, n_fish, fpv)
-    school = env.unwrapped.school if isinstance(env, FishGatesEnv) else env.school
+    school = school_of(env)
     rec = record(env, seed)
     raw = RawLoop(school.physics.model, mode, n_fish, school.substeps, rec, fpv)
     drift = check_replay(env, raw, seed)
@@ -347,8 +354,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--chunk", type=int, default=50, help="steps per env/raw alternation inside a round")
     p.add_argument("--modes", default="kinematic,dynamic", help="comma-separated motion modes")
     p.add_argument("--fish", default="1,3", help="comma-separated fish counts (1 = FishGatesEnv)")
-    p.add_argument("--fpv-width", type=int, default=64)
-    p.add_argument("--fpv-height", type=int, default=64)
+    p.add_argument("--fpv-width", type=int, default=schema.FPV_WIDTH)
+    p.add_argument("--fpv-height", type=int, default=schema.FPV_HEIGHT)
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
