@@ -13,7 +13,7 @@ import numpy as np
 from tqdm import tqdm
 
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.expert.gate_expert import GateExpert, run_episode
+from fishbot.rollout import ExpertActor, rollout
 from fishbot.tracks import PAPER_TRACKS
 
 
@@ -27,15 +27,16 @@ def main() -> None:
         env = FishSchoolVectorEnv(
             n_fish=n_fish, task=track, motion_mode=mode, observe_fpv=False, randomize=True
         )
-        expert = GateExpert.for_env(env)
+        actor = ExpertActor.for_env(env)
         passed = total = collisions = steps = 0
         t0 = time.perf_counter()
         for seed in range(args.seeds):
-            info, commands = run_episode(env, expert, seed)
+            episode = rollout(env, actor, seed=seed)
+            info = episode.final_info
             passed += int(info["gates_passed"].sum())
             total += int(info["n_gates"].sum())
             collisions += int(info["collisions"].sum())
-            steps += len(commands)
+            steps += len(episode)
         wall = time.perf_counter() - t0
         rows.append((track, mode, n_fish, passed, total, collisions, steps / args.seeds, wall))
         env.close()

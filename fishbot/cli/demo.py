@@ -1,9 +1,8 @@
 """``fishbot-demo``: a school of fish swims a gate track; writes a trajectory plot, a video and a summary.
 
-Until a trained policy exists the fish are driven by the privileged
-:class:`~fishbot.expert.gate_expert.GateExpert` (true gate poses in). The loop only talks to a
-:class:`Controller` (``reset()`` / ``act(obs, info)``), so a learned policy (a later ``--policy.path``)
-can take the expert's place without touching the rest.
+The fish are driven by the privileged :class:`~fishbot.expert.gate_expert.GateExpert` (true gate
+poses in) through :func:`fishbot.rollout.rollout`, the episode loop every fishbot caller shares; any
+:class:`~fishbot.rollout.Actor` (e.g. a :class:`~fishbot.rollout.PolicyActor`) can take its place.
 
 Examples::
 
@@ -16,17 +15,18 @@ from __future__ import annotations
 
 import json
 import time
+from contextlib import closing, nullcontext
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import draccus
 import numpy as np
 from tqdm import tqdm
 
-from fishbot import viz
+from fishbot import schema, viz
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.expert.gate_expert import GateExpert
+from fishbot.rollout import Actor, ExpertActor, Step, rollout
 
 VIEWS = ("map", "overview", "chase")
 
@@ -58,41 +58,17 @@ class DemoConfig:
     ``overview`` (the env's top-down camera) or ``chase`` (chase camera behind fish 0)."""
 
 
-class Controller(Protocol):
-    """What drives the school: batched commands (N, 4) = [u, v, w, r] for all fish each step."""
+def make_actor(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Actor:
+    """The actor that drives the school for ``cfg``: the privileged gate expert.
 
-    name: str
-    """Short description for the summary (e.g. ``gate_expert`` or a policy path)."""
+    Args:
+        cfg: the demo's configuration.
+        env: the school env.
 
-    def reset(self) -> None:
-        """Forget any state; called at every episode start."""
-        ...
-
-    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
-        """Commands (N, 4) float32 for the vector env's observation and info of the current step."""
-        ...
-
-
-class ExpertController:
-    """The privileged gate expert as a :class:`Controller` (reads true poses from ``info``)."""
-
-    name = "gate_expert"
-
-    def __init__(self, env: FishSchoolVectorEnv):
-        self.expert = GateExpert.for_env(env)
-
-    def reset(self) -> None:
-        """Forget the previous command (rate limiter)."""
-        self.expert.reset()
-
-    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
-        """Expert commands (N, 4) from ``info['fish_pose']`` and ``info['target_gate']``."""
-        return self.expert.act(info["fish_pose"], info["target_gate"])
-
-
-def make_controller(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Controller:
-    """The controller for ``cfg``: today always the expert (a ``policy.path`` option goes here later)."""
-    return ExpertController(env)
+    Returns:
+        The actor.
+    """
+    return ExpertActor.for_env(env)
 
 
 @dataclass
@@ -153,6 +129,24 @@ class EpisodeRecorder:
         if self.writer is not None:
             self.writer.write(self.frame(obs, info, done))
 
+    def on_reset(self, obs: dict[str, Any], info: dict[str, Any]) -> None:
+        """Record the start poses of every fish (and the first video frame).
+
+        Args:
+            obs: the reset's observation.
+            info: the reset's info.
+        """
+        done = np.zeros(self.env.num_envs, dtype=bool)
+        self.record(obs, info, ~done, done)
+
+    def on_step(self, step: Step) -> None:
+        """Record the poses after ``step`` of the fish it moved (and a video frame).
+
+        Args:
+            step: the rollout's step (a fish finishing now records its last pose).
+        """
+        self.record(step.next_obs, step.next_info, step.active, step.done)
+
     def main_panel(self, info: dict[str, Any], done: np.ndarray) -> np.ndarray:
         """The left panel of a video frame (see ``DemoConfig.view``)."""
         s = self.env.school
@@ -177,7 +171,11 @@ class EpisodeRecorder:
                 label = f"{info['termination'][i] or 'done'}\n{label}"
             labels.append(label)
         return viz.compose_frame(
-            self.main_panel(info, done), obs["pixels"]["fpv"], header, labels, dimmed=done
+            self.main_panel(info, done),
+            obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA],
+            header,
+            labels,
+            dimmed=done,
         )
 
 
@@ -192,10 +190,10 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
         task=cfg.task,
         motion_mode=cfg.motion_mode,
         randomize=cfg.randomize,
-        observe_fpv=cfg.video,  # the expert needs no pixels; a vision policy will need observe_fpv=True
+        observe_fpv=cfg.video,  # the expert needs no pixels; a vision policy needs observe_fpv=True
     )
-    try:
-        controller = make_controller(cfg, env)
+    with closing(env):
+        actor = make_actor(cfg, env)
         s = env.school
         n = env.num_envs
         fps = cfg.fps or int(env.metadata["render_fps"])
@@ -203,35 +201,23 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
         video_path = out_dir / "demo.mp4"
 
         t0 = time.perf_counter()
-        writer = viz.VideoWriter(video_path, fps) if cfg.video else None
-        rec = EpisodeRecorder(env, max_steps, cfg.view, writer)
-        try:
-            obs, info = env.reset(seed=cfg.seed)
-            controller.reset()
-            done = np.zeros(n, dtype=bool)
-            done_step = np.zeros(n, dtype=int)
-            rec.record(obs, info, ~done, done)
-            steps = 0
-            with tqdm(total=max_steps, desc=f"{cfg.task} x{n}", unit="step", leave=False) as bar:
-                while not done.all() and steps < max_steps:
-                    obs, _, terminated, truncated, info = env.step(controller.act(obs, info))
-                    steps += 1
-                    active = ~done  # fish that moved this step (a fish finishing now records its last pose)
-                    newly = (terminated | truncated) & active
-                    done_step[newly] = steps
-                    done |= newly
-                    rec.record(obs, info, active, done)
-                    bar.update(1)
-                    bar.set_postfix(
-                        gates="/".join(str(int(g)) for g in info["gates_passed"]),
-                        done=int(done.sum()),
-                        refresh=False,
-                    )
-        finally:
-            if writer is not None:
-                writer.close()
+        with (
+            viz.VideoWriter(video_path, fps) if cfg.video else nullcontext() as writer,
+            tqdm(total=max_steps, desc=f"{cfg.task} x{n}", unit="step", leave=False) as bar,
+        ):
+            rec = EpisodeRecorder(env, max_steps, cfg.view, writer)
+
+            def on_step(step: Step) -> None:
+                rec.on_step(step)
+                bar.update(1)
+                gates = "/".join(str(int(g)) for g in step.next_info["gates_passed"])
+                bar.set_postfix(gates=gates, done=int(step.done.sum()), refresh=False)
+
+            episode = rollout(
+                env, actor, seed=cfg.seed, max_steps=max_steps, on_reset=rec.on_reset, on_step=on_step
+            )
         wall = time.perf_counter() - t0
-        done_step[~done] = steps
+        info, done, done_step, steps = episode.final_info, episode.done, episode.done_step, len(episode)
 
         fish: list[FishResult] = []
         for i in range(n):
@@ -254,13 +240,13 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
             s.track,
             [rec.trajectory(i) for i in range(n)],
             out_dir / "trajectories.png",
-            title=f"{cfg.task} · {cfg.motion_mode} · {controller.name} · seed {cfg.seed}",
+            title=f"{cfg.task} · {cfg.motion_mode} · {actor.name} · seed {cfg.seed}",
             labels=[f"fish {i}: {f.gates_passed}/{f.n_gates} ({f.termination})" for i, f in enumerate(fish)],
         )
         summary: dict[str, Any] = {
             "track": s.track.spec.name,
             "motion_mode": cfg.motion_mode,
-            "controller": controller.name,
+            "controller": actor.name,
             "seed": cfg.seed,
             "randomize": cfg.randomize,
             "n_fish": n,
@@ -282,8 +268,6 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
         summary_path.write_text(json.dumps(summary, indent=2) + "\n")
         summary["outputs"]["summary"] = str(summary_path)
         return summary
-    finally:
-        env.close()
 
 
 def format_summary(summary: dict[str, Any]) -> str:

@@ -12,7 +12,6 @@ recorder can execute the noisy one and store the clean one (DART).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -145,32 +144,3 @@ class GateExpert:
         noisy = clean + self.rng.normal(0.0, self.noise_std, size=clean.shape)
         return np.clip(noisy, schema.ACTION_LOW, schema.ACTION_HIGH).astype(np.float32)
 
-
-def run_episode(
-    env: object, expert: GateExpert, seed: int, on_step: Callable[[dict, dict], None] | None = None
-) -> tuple[dict, np.ndarray]:
-    """Roll the expert out on a :class:`FishSchoolVectorEnv` until every fish is done.
-
-    Args:
-        env: the school env (``num_envs`` fish).
-        expert: the expert built for it (:meth:`GateExpert.for_env`).
-        seed: reset seed.
-        on_step: called with ``(obs, info)`` after the reset and after every step.
-
-    Returns:
-        The last ``info`` and the clean commands (T, N, 4).
-    """
-    obs, info = env.reset(seed=seed)  # type: ignore[attr-defined]
-    expert.reset()
-    if on_step is not None:
-        on_step(obs, info)
-    done = np.zeros(env.num_envs, dtype=bool)  # type: ignore[attr-defined]
-    commands = []
-    while not done.all():
-        action = expert.act(info["fish_pose"], info["target_gate"])
-        commands.append(action)
-        obs, _, terminated, truncated, info = env.step(action)  # type: ignore[attr-defined]
-        done |= terminated | truncated
-        if on_step is not None:
-            on_step(obs, info)
-    return info, np.array(commands)

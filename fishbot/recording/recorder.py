@@ -32,11 +32,12 @@ from tqdm import tqdm
 
 from fishbot import __version__, schema
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.expert.gate_expert import EXPERT_VERSION, GateExpert
+from fishbot.expert.gate_expert import EXPERT_VERSION
 from fishbot.logs import quiet_third_party_logs
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.lerobot_speedups import fast_episode_writes
 from fishbot.recording.plan import Scene, make_plan
+from fishbot.rollout import ExpertActor, Step, rollout
 
 logger = logging.getLogger(__name__)
 SCENE_META = "scene.json"
@@ -88,36 +89,38 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
         randomization=config.randomization.ranges,
         max_episode_steps=config.max_steps,
     )
-    expert = GateExpert.for_env(
+    actor = ExpertActor.for_env(
         env, noise_std=config.dart_noise, rng=np.random.default_rng(scene.expert_seed)
     )
-    obs, info = env.reset(seed=scene.seed)
-    randomization = info.get("randomization", {})
-    expert.reset()
     n = config.n_fish
     frames: list[list[dict]] = [[] for _ in range(n)]
-    done = np.zeros(n, dtype=bool)
-    valid = np.float32(1.0 if scene.labelled else 0.0)
+    valid = np.array([1.0 if scene.labelled else 0.0], dtype=np.float32)
     no_label = np.zeros(len(schema.GATE_POSE_NAMES), dtype=np.float32)
-    while not done.all():
-        clean = expert.act(info["fish_pose"], info["target_gate"])
-        executed = expert.noisy(clean)
-        images, state, gate_pose = obs["pixels"]["fpv"], obs["agent_pos"], obs["gate_pose"]
-        obs, reward, terminated, truncated, info = env.step(executed)
-        ended = terminated | truncated
-        for i in np.flatnonzero(~done):
+
+    def keep_frames(step: Step) -> None:
+        # A frame pairs the observation the expert acted on with its clean command (the label).
+        obs = step.obs
+        images, state = obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA], obs[schema.ENV_KEY_STATE]
+        gate_pose = obs[schema.ENV_KEY_GATE_POSE]
+        ended = step.terminated | step.truncated
+        label = step.command.label
+        assert label is not None  # an ExpertActor always labels
+        for i in np.flatnonzero(step.active):
             frames[i].append(
                 {
                     schema.KEY_IMAGE: images[i],
                     schema.KEY_STATE: state[i],
                     schema.KEY_GATE_POSE: gate_pose[i] if scene.labelled else no_label,
-                    schema.KEY_GATE_POSE_VALID: np.array([valid], dtype=np.float32),
-                    schema.KEY_ACTION: clean[i],
-                    schema.KEY_REWARD: np.array([reward[i]], dtype=np.float32),
+                    schema.KEY_GATE_POSE_VALID: valid,
+                    schema.KEY_ACTION: label[i],
+                    schema.KEY_REWARD: np.array([step.reward[i]], dtype=np.float32),
                     schema.KEY_DONE: np.array([ended[i]]),
                 }
             )
-        done |= ended
+
+    episode = rollout(env, actor, seed=scene.seed, on_step=keep_frames)
+    randomization = episode.reset_info.get("randomization", {})
+    info = episode.final_info
     fish = [
         {
             "fish": i,

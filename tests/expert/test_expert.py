@@ -5,7 +5,8 @@ import pytest
 
 from fishbot import schema
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.expert.gate_expert import GateExpert, run_episode
+from fishbot.expert.gate_expert import GateExpert
+from fishbot.rollout import ExpertActor, rollout
 from fishbot.tracks import PAPER_TRACKS
 
 SEEDS = range(20)
@@ -16,10 +17,12 @@ SEEDS = range(20)
 @pytest.mark.parametrize("track", PAPER_TRACKS)
 def test_expert_gate_rate(track, mode, n_fish):
     env = FishSchoolVectorEnv(n_fish=n_fish, task=track, motion_mode=mode, observe_fpv=False, randomize=True)
-    expert = GateExpert.for_env(env)
+    actor = ExpertActor.for_env(env)
+    expert = actor.expert
     passed = total = 0
     for seed in SEEDS:
-        info, commands = run_episode(env, expert, seed)
+        episode = rollout(env, actor, seed=seed)
+        info, commands = episode.final_info, episode.actions
         passed += int(info["gates_passed"].sum())
         total += int(info["n_gates"].sum())
         # Smooth and within bounds.
