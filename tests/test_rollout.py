@@ -12,7 +12,7 @@ from fishbot.rollout import Command, ExpertActor, MixedActor, PolicyActor, rollo
 
 
 def hand_loop(env, expert, seed):
-    """The expert episode loop as it was written out by hand before :func:`rollout` existed."""
+    """The expert episode loop written out by hand: what :func:`rollout` must reproduce."""
     _, info = env.reset(seed=seed)
     expert.reset()
     done = np.zeros(env.num_envs, dtype=bool)
