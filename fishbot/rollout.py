@@ -284,6 +284,8 @@ class PolicyActor:
 class MixedActor:
     """DAgger-style mixing: per fish, the policy acts with probability ``beta``, else the expert.
 
+    ``beta`` is the policy's share (Ross et al.'s DAgger writes β for the expert's share, 1 - beta here).
+
     The expert runs every step, so its clean command is always the label and its rate limiter
     follows its own commands as in a pure expert rollout. The policy runs every step once
     ``beta > 0`` (a policy with an action queue or history must see every observation); with

@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 from fishbot import schema, viz
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.rollout import Actor, ExpertActor, Step, rollout
+from fishbot.rollout import Actor, Episode, ExpertActor, Step, rollout
 
 VIEWS = ("map", "overview", "chase")
 
@@ -179,6 +179,37 @@ class EpisodeRecorder:
         )
 
 
+def fish_results(episode: Episode, control_dt: float) -> list[FishResult]:
+    """Per-fish outcome of a demo episode.
+
+    Args:
+        episode: the school's episode.
+        control_dt: the env's control period (s).
+
+    Returns:
+        One :class:`FishResult` per fish.
+    """
+    info = episode.final_info
+    fish = []
+    for i, done_step in enumerate(episode.done_step):
+        reason = str(info["termination"][i]) or ("max_steps" if not episode.done[i] else "")
+        fish.append(
+            FishResult(
+                gates_passed=int(info["gates_passed"][i]),
+                n_gates=int(info["n_gates"][i]),
+                gates_missed=int(info["gates_missed"][i]),
+                collisions=int(info["collisions"][i]),
+                gate_collisions=int(info["gate_collisions"][i]),
+                fish_collisions=int(info["fish_collisions"][i]),
+                success=bool(info["is_success"][i]),
+                termination=reason,
+                steps=int(done_step),
+                time_s=round(float(done_step * control_dt), 3),
+            )
+        )
+    return fish
+
+
 def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     """Run one episode of the school as configured; write the outputs; return the summary dict."""
     if cfg.view not in VIEWS:
@@ -217,25 +248,9 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
                 env, actor, seed=cfg.seed, max_steps=max_steps, on_reset=rec.on_reset, on_step=on_step
             )
         wall = time.perf_counter() - t0
-        info, done, done_step, steps = episode.final_info, episode.done, episode.done_step, len(episode)
+        steps = len(episode)
 
-        fish: list[FishResult] = []
-        for i in range(n):
-            reason = str(info["termination"][i]) or ("max_steps" if not done[i] else "")
-            fish.append(
-                FishResult(
-                    gates_passed=int(info["gates_passed"][i]),
-                    n_gates=int(info["n_gates"][i]),
-                    gates_missed=int(info["gates_missed"][i]),
-                    collisions=int(info["collisions"][i]),
-                    gate_collisions=int(info["gate_collisions"][i]),
-                    fish_collisions=int(info["fish_collisions"][i]),
-                    success=bool(info["is_success"][i]),
-                    termination=reason,
-                    steps=int(done_step[i]),
-                    time_s=round(float(done_step[i] * s.control_dt), 3),
-                )
-            )
+        fish = fish_results(episode, s.control_dt)
         plot_path = viz.plot_trajectories(
             s.track,
             [rec.trajectory(i) for i in range(n)],
