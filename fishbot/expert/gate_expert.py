@@ -143,4 +143,3 @@ class GateExpert:
             return clean
         noisy = clean + self.rng.normal(0.0, self.noise_std, size=clean.shape)
         return np.clip(noisy, schema.ACTION_LOW, schema.ACTION_HIGH).astype(np.float32)
-
