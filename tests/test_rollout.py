@@ -125,7 +125,7 @@ def toy_checkpoint(tmp_path_factory):
     """An untrained ``bc_img`` checkpoint folder with its processors, as lerobot-train saves one."""
     from lerobot.policies import make_pre_post_processors
 
-    from fishbot.policies.cmvae.reference import build_policy
+    from fishbot.policies.reference import build_policy
 
     torch.manual_seed(0)
     policy = build_policy("bc_img", labels=False)
