@@ -17,11 +17,12 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-demo: setup  ## the main job: 3 expert fish through the noisy S-track -> outputs/demo/
+demo: setup  ## the main job: 3 fish through the noisy S-track -> outputs/demo/
 	$(BIN)/fishbot-demo
 
-test: setup  ## the whole suite, both cores
+test: setup  ## lint (incl. docstrings), type check, then the whole suite on both cores
 	$(BIN)/ruff check fishbot tests scripts lerobot_policy_fishbot
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -n 2 --durations=15
 
 bench: setup  ## env step vs raw MuJoCo loop, side by side

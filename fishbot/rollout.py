@@ -1,5 +1,6 @@
-"""One episode loop for every caller that drives a fishbot env: the demo, the recorder, the expert
-report, a benchmark, DAgger collection.
+"""One episode loop for every caller that drives a fishbot env.
+
+The demo, the recorder, the expert report, a benchmark and DAgger collection all call :func:`rollout`.
 
 Who acts is an :class:`Actor`:
 
@@ -94,7 +95,7 @@ class ExpertActor:
     """
 
     name = "gate_expert"
-    reset_options = None
+    reset_options: dict[str, Any] | None = None
 
     def __init__(self, expert: GateExpert):
         self.expert = expert
@@ -275,7 +276,7 @@ class PolicyActor:
             raise RuntimeError("PolicyActor.act before reset(env)")
         for attr in ("task_description", "task"):
             try:
-                return list(env.call(attr))
+                return list(env.call(attr))  # type: ignore[attr-defined]  # SyncVectorEnv and the school have it
             except (AttributeError, NotImplementedError):
                 continue
         return [""] * env.num_envs

@@ -104,6 +104,7 @@ def score(ckpt: Path, eval_root: Path, batch_size: int = 256) -> dict[str, float
 
 
 def plot(results: list[dict], path: Path) -> None:
+    """Validation losses and active dimensions against β (gate weight 1), written to ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -127,6 +128,7 @@ def plot(results: list[dict], path: Path) -> None:
 
 
 def main() -> None:
+    """Train and score every setting; print the table and write the plot."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--train_root", required=True)
     p.add_argument("--eval_root", action="append", required=True, help="a dataset to score on (repeatable)")

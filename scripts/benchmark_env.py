@@ -89,10 +89,12 @@ class Result:
 
     @property
     def env_sps(self) -> float:
+        """Env steps per second over the measured rounds."""
         return statistics.median(self.env_rates)
 
     @property
     def raw_sps(self) -> float:
+        """Raw-MuJoCo steps per second over the measured rounds."""
         return statistics.median(self.raw_rates)
 
     @property
@@ -198,6 +200,7 @@ class RawLoop:
         self.k = len(rec.actions)
 
     def reset(self) -> None:
+        """Reset the raw loop to the replayed trajectory's start."""
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self.rec.qpos0
         mujoco.mj_forward(self.model, self.data)
@@ -237,6 +240,7 @@ class RawLoop:
         return total
 
     def close(self) -> None:
+        """Free the raw loop's renderer."""
         self.renderer.close()
 
 
@@ -347,6 +351,7 @@ def markdown(results: list[Result], args: argparse.Namespace, argv: list[str]) -
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run every mode and school size; print the table; returns the exit code."""
     argv = sys.argv[1:] if argv is None else argv
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=400, help="timed steps per round and loop")

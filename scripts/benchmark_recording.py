@@ -33,8 +33,10 @@ def _rollout(args: tuple[RecordConfig, Scene]) -> int:
 
 
 def env_only(config: RecordConfig) -> tuple[int, float]:
-    """The recipe's rollouts alone, in a fresh pool of the same size (its start-up timed, as the
-    recorder's is)."""
+    """The recipe's rollouts alone, in a fresh pool of the same size.
+
+    The pool's start-up is timed, as the recorder's is.
+    """
     plan = make_plan(config)
     t0 = time.perf_counter()
     with mp.get_context("spawn").Pool(config.workers, initializer=quiet_third_party_logs) as pool:
@@ -43,8 +45,10 @@ def env_only(config: RecordConfig) -> tuple[int, float]:
 
 
 def steady_state(config: RecordConfig, parts: Path, speedups: bool = True) -> tuple[int, float, float]:
-    """One scene in this process with imports warm: rollout seconds vs LeRobot-writing seconds
-    (with or without fishbot's two exact speed-ups of LeRobot's episode writer)."""
+    """One scene in this process with imports warm: rollout seconds vs LeRobot-writing seconds.
+
+    With or without fishbot's two exact speed-ups of LeRobot's episode writer.
+    """
     import contextlib
 
     import fishbot.recording.recorder as rec
@@ -71,6 +75,7 @@ def steady_state(config: RecordConfig, parts: Path, speedups: bool = True) -> tu
 
 
 def main() -> None:
+    """Time env stepping and recording of the recipe; print both and their ratio."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--recipe", default="fishbot_paper_train")
     parser.add_argument("--workers", type=int, default=2)

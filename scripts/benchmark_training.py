@@ -53,8 +53,11 @@ def decoded_batch(root: Path, repo_id: str, n: int) -> tuple[dict[str, torch.Ten
 
 
 def plain_loop(root: Path, repo_id: str, batch_size: int, steps: int, via_lerobot_update: bool) -> float:
-    """Samples/s of forward + backward + clip + Adam on decoded tensors; with ``via_lerobot_update``
-    the step is LeRobot's own ``update_policy`` (accelerate-prepared), still without a dataloader."""
+    """Samples/s of forward + backward + clip + Adam on decoded tensors.
+
+    With ``via_lerobot_update`` the step is LeRobot's own ``update_policy`` (accelerate-prepared),
+    still without a dataloader.
+    """
     data, policy = decoded_batch(root, repo_id, batch_size * 8)
     n = len(data[schema.KEY_ACTION])
     opt = torch.optim.Adam(policy.get_optim_params(), lr=1e-3)
@@ -104,6 +107,7 @@ def read_ms(root: Path, repo_id: str, n: int = 200) -> float:
 
 
 def lerobot_train(root: Path, repo_id: str, batch_size: int, steps: int, workers: int, threads: int) -> float:
+    """Samples per second of ``lerobot-train`` on ``root`` (timed from its step logs)."""
     exe = str(Path(sys.executable).with_name("lerobot-train"))
     env = {**os.environ, "HF_HUB_OFFLINE": "1", "OMP_NUM_THREADS": str(threads)}
     with tempfile.TemporaryDirectory() as out:
@@ -124,6 +128,7 @@ def storage(root: Path) -> str:
 
 
 def main() -> None:
+    """Run every configuration; print the table."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     parser.add_argument("--root", action="append", required=True, help="a dataset root (repeatable)")
     parser.add_argument("--batch_size", type=int, default=32)

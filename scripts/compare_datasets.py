@@ -83,6 +83,7 @@ def compare(root_a: Path, root_b: Path) -> bool:
 
 
 def main() -> None:
+    """Compare the two roots given on the command line; exit 1 on any difference."""
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )

@@ -18,6 +18,7 @@ from fishbot.tracks import PAPER_TRACKS
 
 
 def main() -> None:
+    """Roll the expert out per track, mode and school size; print the table."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=20, help="episodes (seeds 0..N-1) per configuration")
     args = parser.parse_args()

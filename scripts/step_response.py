@@ -15,6 +15,7 @@ STEPS = {
 
 
 def main() -> None:
+    """Step every command axis in dynamic mode; print rise time, overshoot and error."""
     print("| step | rise time 10-90 % (s) | overshoot | error after 6 s |")
     print("|---|---:|---:|---:|")
     for name, command in STEPS.items():

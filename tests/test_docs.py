@@ -34,8 +34,9 @@ def test_readme_quick_start_runs(tmp_path):
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, env=env, timeout=300
     )
     assert out.returncode == 0, out.stderr[-2000:]
-    passed = [int(x) for x in re.findall(r"\d+", out.stdout.strip().splitlines()[-1])]
-    assert len(passed) == 3 and min(passed) >= 1  # 200 expert steps pass the first gates
+    last = out.stdout.strip().splitlines()[-1]
+    passed = [int(x) for x in re.findall(r"\d+", last.split("]")[0])]
+    assert passed == [15, 15, 15], last  # the expert passes every gate of the default track
 
 
 @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)

@@ -120,7 +120,9 @@ def test_a_new_track_needs_only_its_registry_entry(monkeypatch, tmp_path):
     spec = TrackSpec("throwaway_zigzag", "s_curve", n_gates=4, length=24.0, amplitude=2.0, seed=5)
     monkeypatch.setitem(TRACKS, spec.name, spec)
 
-    env = gym.make_vec("fishbot/FishGates-v0", num_envs=2, vectorization_mode="vector_entry_point", task=spec.name, n_fish=2)
+    env = gym.make_vec(
+        "fishbot/FishGates-v0", num_envs=2, vectorization_mode="vector_entry_point", task=spec.name
+    )
     _, info = env.reset(seed=0)
     expert = GateExpert.for_env(env)
     done = np.zeros(2, dtype=bool)

@@ -1,0 +1,1 @@
+"""Command-line tools: ``fishbot-demo``, ``fishbot-record``, ``fishbot-inspect``."""

@@ -79,10 +79,12 @@ class FishbotEnv(EnvConfig):
 
     @property
     def package_name(self) -> str:
+        """The module LeRobot imports to register the gym id."""
         return "fishbot.envs"
 
     @property
     def gym_id(self) -> str:
+        """The gymnasium id LeRobot makes (``fishbot/FishGates-v0``)."""
         return ENV_ID
 
     @property
@@ -105,11 +107,13 @@ class FishbotEnv(EnvConfig):
 
     @property
     def gym_kwargs(self) -> dict:
+        """Keyword arguments LeRobot passes to ``gym.make`` (the same as :attr:`env_kwargs`)."""
         return self.env_kwargs
 
     def create_envs(
         self, n_envs: int, use_async_envs: bool = False
     ) -> dict[str, dict[int, gym.vector.VectorEnv]]:
+        """One shared-simulation school for ``n_fish > 1``; LeRobot's vector env of single fish otherwise."""
         if self.n_fish > 1:
             return {self.type: {0: FishSchoolVectorEnv(n_fish=self.n_fish, **self.env_kwargs)}}
         return super().create_envs(n_envs, use_async_envs)

@@ -21,6 +21,8 @@ from fishbot.tracks import DEFAULT_TRACK, TrackSpec
 
 ENV_ID = "fishbot/FishGates-v0"
 RENDER_CAMERAS = ("chase", "overview")
+DEFAULT_SCHOOL_SIZE = 3
+"""Fish in a school when neither ``n_fish`` nor ``num_envs`` is given (the paper's multi-fish runs)."""
 WRAPPER_ARGS = ("render_mode", "render_camera", "n_fish", "num_envs")
 """Constructor arguments of the wrappers that are theirs; every other one is :class:`FishSchool`'s."""
 
@@ -153,6 +155,7 @@ class FishGatesEnv(gym.Env):
         self.task_description = f"swim through the gates of the {self.task} track"
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        """Start an episode; ``seed`` makes it reproducible (gymnasium semantics)."""
         super().reset(seed=seed)
         s = self.school
         # All randomness comes from the env's np_random (seeded by gymnasium's reset).
@@ -164,6 +167,7 @@ class FishGatesEnv(gym.Env):
         return build_observation(s, 0), info
 
     def step(self, action: np.ndarray) -> tuple[dict, float, bool, bool, dict]:
+        """Apply one command ``[u, v, w, r]`` for one control step."""
         s = self.school
         if s.done[0]:
             raise RuntimeError("step() called on a finished episode; call reset() first")
@@ -180,11 +184,13 @@ class FishGatesEnv(gym.Env):
         )
 
     def render(self) -> np.ndarray | None:
+        """The ``render_camera`` view (rgb_array), or None without a render mode."""
         if self.render_mode is None:
             return None
         return self.school.render_chase(0) if self.render_camera == "chase" else self.school.render_overview()
 
     def close(self) -> None:
+        """Free the renderers and the simulation."""
         self.school.close()
 
     def __getstate__(self) -> dict:
@@ -192,7 +198,7 @@ class FishGatesEnv(gym.Env):
         return {"init_kwargs": self._init_kwargs}
 
     def __setstate__(self, state: dict) -> None:
-        self.__init__(**state["init_kwargs"])
+        type(self).__init__(self, **state["init_kwargs"])
 
 
 class FishSchoolVectorEnv(VectorEnv):
@@ -209,8 +215,10 @@ class FishSchoolVectorEnv(VectorEnv):
     ## Arguments
     All keyword-only.
 
-    * ``n_fish``: number of fish (default 3), the ``num_envs`` of this vector env.
-    * ``num_envs``: accepted because ``gym.make_vec`` always passes it; the fish count is ``n_fish``.
+    * ``n_fish``: number of fish, the ``num_envs`` of this vector env (default: ``num_envs`` when
+      given, else 3).
+    * ``num_envs``: the fish count when ``n_fish`` is not given, so ``gym.make_vec(..., num_envs=N)``
+      swims N fish.
 
     Every other argument is as on :class:`FishGatesEnv`: ``task``, ``motion_mode``, ``fpv_width``,
     ``fpv_height``, ``observe_fpv``, ``observe_gate_pose``, ``randomize``, ``randomization``,
@@ -223,7 +231,7 @@ class FishSchoolVectorEnv(VectorEnv):
     def __init__(
         self,
         *,
-        n_fish: int = 3,
+        n_fish: int | None = None,
         task: str | TrackSpec = DEFAULT_TRACK,
         motion_mode: str = "kinematic",
         fpv_width: int = schema.FPV_WIDTH,
@@ -246,7 +254,8 @@ class FishSchoolVectorEnv(VectorEnv):
         # Every argument, for pickling: GL contexts cannot be pickled, so a copy is rebuilt from them.
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         _check_render_args(render_mode, render_camera)
-        self.school = _make_school(self._init_kwargs, n_fish=n_fish)
+        fish = n_fish if n_fish is not None else num_envs if num_envs is not None else DEFAULT_SCHOOL_SIZE
+        self.school = _make_school(self._init_kwargs, n_fish=fish)
         self.num_envs = self.school.n_fish
         self.render_mode = render_mode
         self.render_camera = render_camera
@@ -269,6 +278,7 @@ class FishSchoolVectorEnv(VectorEnv):
         return info
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        """Start an episode for every fish; a list of seeds uses its first entry (one shared scene)."""
         if isinstance(seed, list | tuple):
             seed = seed[0] if len(seed) else None
         if seed is not None or self._np_random is None:
@@ -282,6 +292,7 @@ class FishSchoolVectorEnv(VectorEnv):
         return build_observation(s), info
 
     def step(self, actions: np.ndarray) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Apply one command (N, 4) for every fish; finished fish ignore theirs."""
         s = self.school
         out = s.step(validate_action(actions, s.n_fish))
         info = self._info({"reward_gate": out["reward_gate"], "reward_collision": out["reward_collision"]})
@@ -308,13 +319,15 @@ class FishSchoolVectorEnv(VectorEnv):
         return tuple(value for _ in range(self.num_envs))
 
     def get_attr(self, name: str) -> tuple[Any, ...]:
+        """The attribute ``name`` once per fish (all fish share one env)."""
         return self.call(name)
 
     def close_extras(self, **kwargs: Any) -> None:
+        """Free the renderers and the simulation."""
         self.school.close()
 
     def __getstate__(self) -> dict:
         return {"init_kwargs": self._init_kwargs}
 
     def __setstate__(self, state: dict) -> None:
-        self.__init__(**state["init_kwargs"])
+        type(self).__init__(self, **state["init_kwargs"])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -148,7 +149,7 @@ class GateTracker:
 
     def update(
         self, prev_pos: np.ndarray, new_pos: np.ndarray, contacts: np.ndarray, active: np.ndarray
-    ) -> dict[str, np.ndarray]:
+    ) -> dict[str, Any]:
         """Advance the trackers by one control step for the ``active`` fish.
 
         Returns per-fish arrays: ``passed_now``, ``missed_now``, ``new_collisions``, ``out_of_arena``,

@@ -1,0 +1,1 @@
+"""The privileged expert: steering on the true gate poses."""

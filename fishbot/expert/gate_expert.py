@@ -50,8 +50,10 @@ class ExpertParams:
 
 
 def steering_law(d: np.ndarray, beta: np.ndarray, p: ExpertParams) -> np.ndarray:
-    """Raw commands (N, 4) from the aim point ``d`` (N, 3) in the fish's heading frame and the gate's
-    passage heading ``beta`` (N,) relative to the fish's heading.
+    """Raw commands (N, 4) from the aim point and the gate's relative passage heading.
+
+    ``d`` (N, 3) is the aim point in the fish's heading frame, ``beta`` (N,) the gate's passage
+    heading relative to the fish's heading.
 
     Shared by the world-frame expert and the label-driven LeRobot policy (``gate_expert``).
     """
@@ -108,10 +110,24 @@ class GateExpert:
         self.previous = np.zeros((len(self.lanes), 4))
 
     @classmethod
-    def for_env(cls, env: object, **kwargs: object) -> GateExpert:
-        """The expert matching a :class:`FishGatesEnv` / :class:`FishSchoolVectorEnv` (or its wrapper)."""
+    def for_env(
+        cls,
+        env: object,
+        *,
+        params: ExpertParams | None = None,
+        noise_std: tuple[float, float, float, float] | float = 0.0,
+        rng: np.random.Generator | None = None,
+    ) -> GateExpert:
+        """The expert matching a :class:`FishGatesEnv` / :class:`FishSchoolVectorEnv` (or its wrapper).
+
+        Args:
+            env: the env (its school's track and lanes are used).
+            params: gains and limits.
+            noise_std: std of the noise of :meth:`noisy`.
+            rng: generator for the noise.
+        """
         school = env.unwrapped.school if hasattr(env, "unwrapped") else env.school  # type: ignore[attr-defined]
-        return cls(school.track, school.lanes, **kwargs)
+        return cls(school.track, school.lanes, params=params, noise_std=noise_std, rng=rng)
 
     def reset(self) -> None:
         """Forget the previous command (call at every episode start)."""

@@ -1,5 +1,8 @@
-"""The dataset card: features, recipe, counts and a sample frame (written to ``README.md``, pushed
-to the Hub by ``LeRobotDataset.push_to_hub`` with the same content)."""
+"""The dataset card: features, recipe, counts and a sample frame.
+
+It is written to the dataset's ``README.md`` and pushed to the Hub by ``LeRobotDataset.push_to_hub``
+with the same content.
+"""
 
 from __future__ import annotations
 

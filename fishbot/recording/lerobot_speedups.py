@@ -1,6 +1,6 @@
 """Two exact, scoped speed-ups of LeRobot 0.6.1's episode writer for fishbot's 64×64 recordings.
 
-Profiled on 64×64 frames on this 2-core machine, LeRobot's ``save_episode`` spent ≈0.8 ms per frame
+Profiled on 64×64 frames on a 2-core CPU, LeRobot's ``save_episode`` spent ≈0.8 ms per frame
 in ``embed_images`` (a row-by-row ``datasets.map``) and ≈0.45 ms in ``get_task_index`` (a pandas
 lookup per frame); ``scripts/benchmark_recording.py`` prints the writing cost with and without them.
 
@@ -25,13 +25,15 @@ import datasets
 
 
 def _has_image_columns(dataset: datasets.Dataset) -> bool:
-    return any(isinstance(f, datasets.Image) for f in dataset.features.values())
+    return any(isinstance(f, datasets.features.Image) for f in dataset.features.values())
 
 
 @contextlib.contextmanager
 def fast_episode_writes(lerobot_dataset: Any) -> Iterator[None]:
-    """Within the block, ``lerobot_dataset.save_episode`` skips the no-op image embedding and looks
-    task indices up once per task."""
+    """Make ``lerobot_dataset.save_episode`` faster within the block, with identical output.
+
+    It skips the no-op image embedding and looks task indices up once per task.
+    """
     from lerobot.datasets import dataset_writer
 
     original_embed = dataset_writer.embed_images

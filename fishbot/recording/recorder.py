@@ -50,7 +50,7 @@ def parts_dir(root: Path) -> Path:
 
 
 def _jsonable(x: Any) -> Any:
-    if dataclasses.is_dataclass(x):
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
         return _jsonable(asdict(x))
     if isinstance(x, dict):
         return {k: _jsonable(v) for k, v in x.items()}
@@ -312,7 +312,7 @@ def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Pa
         aggr_root=tmp,
     )
     _labelled_gate_pose_stats(tmp)
-    episodes = []
+    episodes: list[dict[str, Any]] = []
     for meta in metas:
         for fish in meta["fish"]:
             episodes.append(

@@ -182,8 +182,9 @@ def integrate(pose: np.ndarray, nu: np.ndarray, dt: float, substeps: int = 1) ->
 
 
 def body_velocity(pose: np.ndarray, rates: np.ndarray) -> np.ndarray:
-    """Eq. 4 inverted: body velocity ``ν`` (N, 6) from poses and ``η̇`` (N, 6), with ``S⁻¹ = Sᵀ`` and
-    the closed-form ``C⁻¹ = [[1, 0, -sθ], [0, cφ, sφcθ], [0, -sφ, cφcθ]]``.
+    """Eq. 4 inverted: body velocity ``ν`` (N, 6) from poses and ``η̇`` (N, 6).
+
+    Uses ``S⁻¹ = Sᵀ`` and the closed-form ``C⁻¹ = [[1, 0, -sθ], [0, cφ, sφcθ], [0, -sφ, cφcθ]]``.
 
     Scalar math per fish: a school has a handful of fish, and this runs every control step.
     """

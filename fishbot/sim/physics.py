@@ -1,5 +1,7 @@
-"""Physics accessors over one compiled scene (dm_control's split: named views here; the motion
-models live in :mod:`fishbot.sim.motion`, task logic in :mod:`fishbot.envs.task`).
+"""Physics accessors over one compiled scene.
+
+dm_control's split: named views here; the motion models live in :mod:`fishbot.sim.motion`, task
+logic in :mod:`fishbot.envs.task`.
 
 ``FishPhysics`` owns the ``MjModel``/``MjData`` of a scene with N fish and the gates, and exposes:
 fish poses and body velocities (vectorised over fish), pose writes for the kinematic mode, raw

@@ -111,8 +111,10 @@ def lane_offsets(n_fish: int, gate: GateSize) -> np.ndarray:
 
 
 def fish_start_poses(track: Track, n_fish: int) -> np.ndarray:
-    """Start poses (n_fish, 6) facing the start heading: each fish in its lane (``lane_offsets``),
-    a fourth fish and beyond in rows 1.2 m behind."""
+    """Start poses (n_fish, 6) facing the start heading.
+
+    Each fish starts in its lane (``lane_offsets``); a fourth fish and beyond in rows 1.2 m behind.
+    """
     yaw = track.start_yaw
     fwd = np.array([math.cos(yaw), math.sin(yaw), 0.0])
     left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])

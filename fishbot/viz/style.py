@@ -7,7 +7,7 @@ import matplotlib
 import numpy as np
 
 GATE_COLOR = "tab:red"
-FISH_COLORS = matplotlib.colormaps["tab10"].colors
+FISH_COLORS: tuple[tuple[float, float, float], ...] = matplotlib.colormaps["tab10"].colors  # type: ignore[attr-defined]
 """Per-fish colours, shared by the plot lines and the video tile borders."""
 
 

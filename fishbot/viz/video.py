@@ -25,7 +25,7 @@ def compose_frame(
     fpvs: Sequence[np.ndarray] | np.ndarray,
     header: str = "",
     tile_labels: Sequence[str] | None = None,
-    dimmed: Sequence[bool] | None = None,
+    dimmed: Sequence[bool] | np.ndarray | None = None,
     tile: int = 160,
     max_rows: int = 3,
     header_px: int = 28,
@@ -54,7 +54,7 @@ def compose_frame(
     n = len(fpvs)
     rows = max(1, min(n, max_rows))
     cols = max(1, math.ceil(n / rows))
-    grid = np.zeros((rows * tile, cols * tile, 3), dtype=np.uint8)
+    grid: np.ndarray = np.zeros((rows * tile, cols * tile, 3), dtype=np.uint8)
     border = max(2, tile // 40)
     for i, img in enumerate(fpvs):
         r, c = i % rows, i // rows

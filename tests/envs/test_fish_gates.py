@@ -54,6 +54,10 @@ def test_registered_id_and_metadata():
     vec = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", task="short")
     assert isinstance(vec.unwrapped, FishSchoolVectorEnv) and vec.num_envs == 3
     vec.close()
+    vec = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", task="short")
+    assert vec.num_envs == 2 and vec.unwrapped.school.n_fish == 2  # num_envs is the school size
+    vec.close()
+    assert FishSchoolVectorEnv(task="short").num_envs == 3  # the paper's school by default
 
 
 @pytest.mark.parametrize("mode", MODES)

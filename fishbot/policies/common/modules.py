@@ -16,6 +16,7 @@ The KL term is the correct one for a diagonal Gaussian with a log-variance head,
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 
 import torch
 import torch.nn.functional as F
@@ -59,7 +60,7 @@ class DroNetEncoder(nn.Module):
     """
 
     def __init__(
-        self, n_z: int, channels: tuple[int, int, int], image_hw: tuple[int, int], out: int | None = None
+        self, n_z: int, channels: Sequence[int], image_hw: tuple[int, int], out: int | None = None
     ) -> None:
         super().__init__()
         c1, c2, c3 = channels
