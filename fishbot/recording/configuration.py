@@ -131,7 +131,7 @@ class RecordConfig:
             raise ValueError(f"--image_dtype must be 'video' or 'image', got {self.image_dtype!r}")
         if self.vcodec not in ("h264", "libsvtav1", "hevc"):
             raise ValueError(
-                f"--vcodec must be h264, libsvtav1 or hevc on this CPU machine, got {self.vcodec!r}"
+                f"--vcodec must be h264, libsvtav1 or hevc (the CPU encoders PyAV ships), got {self.vcodec!r}"
             )
         if not 0.0 <= self.unlabelled_fraction <= 1.0:
             raise ValueError(f"--unlabelled_fraction must be in [0, 1], got {self.unlabelled_fraction!r}")
