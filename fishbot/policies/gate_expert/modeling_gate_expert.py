@@ -10,7 +10,7 @@ import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 
 from fishbot import schema
-from fishbot.expert.gate_expert import ExpertParams, steering_law
+from fishbot.expert.gate_expert import ExpertParams, rate_limit, steering_law
 from fishbot.geometry import gate_point_from_label
 from fishbot.policies.gate_expert.configuration_gate_expert import GateExpertConfig
 
@@ -53,10 +53,7 @@ class GateExpertPolicy(PreTrainedPolicy):
         cmd = steering_law(gate_point_from_label(label), label[:, 3] + np.pi / 2, self.params)
         if self._previous is None or self._previous.shape != cmd.shape:
             self._previous = np.zeros_like(cmd)
-        step = np.asarray(self.params.max_delta)
-        cmd = np.clip(
-            self._previous + np.clip(cmd - self._previous, -step, step), schema.ACTION_LOW, schema.ACTION_HIGH
-        )
+        cmd = rate_limit(cmd, self._previous, self.params.max_delta)
         self._previous = cmd
         return torch.as_tensor(cmd, dtype=torch.float32, device=batch[schema.KEY_GATE_POSE].device)
 
