@@ -186,7 +186,16 @@ def _args(root: Path, *extra: str) -> list[str]:
 
 
 def _start(root: Path) -> subprocess.Popen:
-    return subprocess.Popen(_args(root), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+    # A child inherits an ignored SIGINT (a pytest-xdist worker may have one after other tests), and
+    # Python then keeps ignoring it; start the recorder with the default disposition, as a shell does.
+    return subprocess.Popen(
+        _args(root),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
 
 
 def _wait_for_scene(root: Path, proc: subprocess.Popen, name: str = "scene-00000") -> None:
