@@ -180,7 +180,7 @@ class PolicyActor:
         self.env_postprocessor = env_postprocessor or PolicyProcessorPipeline(steps=[])
         self.name = name or policy.name
         # lerobot-eval marks each rollout's reset so LeRobot's FreezeAfterEpisodeEnd wrapper thaws.
-        self.reset_options = {NEW_ROLLOUT_OPTION: True}
+        self.reset_options: dict[str, Any] | None = {NEW_ROLLOUT_OPTION: True}
         self._preprocess_observation = preprocess_observation
         self._action_key = ACTION
         self._env: gym.vector.VectorEnv | None = None

@@ -13,8 +13,10 @@ circle, where it starts at the centre (paper §3.2).
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -259,12 +261,109 @@ DEFAULT_TRACK = "noisy_s_curve"
 """The track an env, a recording or an eval uses when none is named: the paper's benchmark (Table 1)."""
 
 
+RANDOM_TASK_PREFIX = "random:"
+"""``--env.task=random:<seed>[,key=value...]`` names a seeded random track (see :func:`get_track_spec`)."""
+_RANDOM_TASK_KEYS = (
+    "n_gates",
+    "spacing",
+    "curvature",
+    "height_noise",
+    "yaw_noise",
+    "gate_width",
+    "gate_height",
+)
+
+
 def get_track_spec(name: str) -> TrackSpec:
-    """Look a track up by name, with a clear error listing the valid names."""
-    try:
+    """Resolve a task string to a track spec, with a clear error listing what is accepted.
+
+    Three forms:
+
+    * a registry name (:data:`TRACKS`): ``noisy_s_curve``;
+    * a seeded random track: ``random:<seed>[,key=value...]`` with keys ``n_gates``, ``spacing``,
+      ``curvature``, ``height_noise``, ``yaw_noise``, ``gate_width`` and ``gate_height`` (defaults: those
+      of :func:`random_track_spec`), e.g. ``random:12,curvature=0.09,gate_width=1.3``; the spec's name is
+      the string itself, so it resolves back to the same track;
+    * a track file: a path ending in ``.json`` holding :class:`TrackSpec` fields (``gate`` as an object).
+
+    Args:
+        name: the task string.
+
+    Returns:
+        The spec.
+    """
+    if name in TRACKS:
         return TRACKS[name]
-    except KeyError:
-        raise ValueError(f"unknown track {name!r}; choose one of {sorted(TRACKS)}") from None
+    if name.startswith(RANDOM_TASK_PREFIX):
+        return _parse_random_task(name)
+    if name.endswith(".json"):
+        return track_spec_from_file(name)
+    raise ValueError(
+        f"unknown track {name!r}; choose one of {sorted(TRACKS)}, a random track "
+        f"'random:<seed>[,key=value...]' (keys: {', '.join(_RANDOM_TASK_KEYS)}) or a track file '<path>.json'"
+    )
+
+
+def _parse_random_task(task: str) -> TrackSpec:
+    """``random:<seed>[,key=value...]`` → the seeded random track (see :func:`get_track_spec`)."""
+    seed_text, *pairs = task[len(RANDOM_TASK_PREFIX) :].split(",")
+    try:
+        seed = int(seed_text)
+    except ValueError:
+        raise ValueError(f"random track {task!r}: the seed must be an integer, e.g. 'random:12'") from None
+    kwargs: dict[str, float | int] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        key = key.strip()
+        if not sep or key not in _RANDOM_TASK_KEYS:
+            raise ValueError(
+                f"random track {task!r}: {pair!r} is not key=value with a key in "
+                f"{', '.join(_RANDOM_TASK_KEYS)}"
+            )
+        try:
+            kwargs[key] = int(value) if key == "n_gates" else float(value)
+        except ValueError:
+            raise ValueError(f"random track {task!r}: {key} must be a number, got {value!r}") from None
+    width, height = kwargs.pop("gate_width", None), kwargs.pop("gate_height", None)
+    gate = None
+    if width is not None or height is not None:
+        default = GateSize()
+        gate = GateSize(
+            width=default.width if width is None else float(width),
+            height=default.height if height is None else float(height),
+        )
+    return random_track_spec(seed, gate=gate, name=task, **kwargs)  # type: ignore[arg-type]
+
+
+def track_spec_from_file(path: str | Path) -> TrackSpec:
+    """Read a :class:`TrackSpec` from a JSON file (its fields; ``gate`` as an object of GateSize fields).
+
+    Args:
+        path: the file.
+
+    Returns:
+        The validated spec.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"track file {path} does not exist")
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise ValueError(f"track file {path} is not valid JSON: {e}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"track file {path} must hold an object of TrackSpec fields")
+    known = {f.name for f in dataclasses.fields(TrackSpec)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"track file {path}: unknown fields {unknown}; TrackSpec has {sorted(known)}")
+    try:
+        gate = GateSize(**data.pop("gate", {}))
+        spec = TrackSpec(**{"name": path.stem, **data, "gate": gate, "tags": tuple(data.get("tags", ()))})
+    except TypeError as e:
+        raise ValueError(f"track file {path}: {e}") from None
+    spec.validate()
+    return spec
 
 
 def random_track_spec(

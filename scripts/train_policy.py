@@ -1,8 +1,10 @@
-"""One command, both stages: train a fishbot policy type with the stock ``lerobot-train``.
+"""One command per strategy: train a fishbot policy type with the stock ``lerobot-train``, resumably.
 
     python scripts/train_policy.py --policy_type=cmvae --dataset_root=outputs/datasets/fishbot/paper_train
+    python scripts/train_policy.py --policy_type=cmvae --schedule=joint --steps=6000 --dataset_root=...
 
-Stage 1 (``--policy.train_stage=representation``) trains the VAE / regressor losses; stage 2 starts
+``--schedule=two_stage`` (the paper's and Bonatti's method, default for the staged types): stage 1
+(``--policy.train_stage=representation``) trains the VAE / regressor losses; stage 2 starts
 from stage 1's checkpoint (``--policy.path``) with ``--policy.train_stage=control``: the encoder and
 decoders are frozen and only the behaviour-cloning head trains on the expert's actions. A type without
 stages (``bc_full``) trains once, end to end. Extra arguments after ``--`` go to every ``lerobot-train``
@@ -56,6 +58,142 @@ def lerobot_train(args: list[str]) -> None:
     )
 
 
+def finished(out: Path, steps: int) -> bool:
+    """Whether the ``lerobot-train`` run in ``out`` saved its final step.
+
+    Args:
+        out: its output folder.
+        steps: its step budget.
+
+    Returns:
+        True when ``checkpoints/last`` is the final step.
+    """
+    state = out / "checkpoints" / "last" / "training_state" / "training_step.json"
+    return state.is_file() and json.loads(state.read_text()).get("step") == steps
+
+
+def train_run(out: Path, steps: int, args: list[str]) -> None:
+    """One resumable ``lerobot-train`` run: fresh, resumed from its last checkpoint, or skipped if done.
+
+    Args:
+        out: its output folder.
+        steps: its step budget.
+        args: its arguments (without ``--output_dir`` and ``--steps``).
+    """
+    if finished(out, steps):
+        print(f"= {out} already trained {steps} steps", flush=True)
+        return
+    config = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    if config.is_file():
+        lerobot_train([f"--config_path={config}", "--resume=true"])
+        return
+    if out.exists():
+        raise SystemExit(
+            f"{out} exists but holds no checkpoint (a run killed before its first save, or another "
+            "folder): delete it, or pass another --output_dir"
+        )
+    lerobot_train([*args, f"--steps={steps}", f"--output_dir={out}"])
+
+
+def record_round(recipe: str, seed: int, checkpoint: Path, beta: float, root: Path, extra: list[str]) -> None:
+    """One DAgger round's recording (resumed where a killed one stopped; skipped when complete).
+
+    Args:
+        recipe: the recipe recorded.
+        seed: its plan seed for this round (new tracks and scenes).
+        checkpoint: the policy that drives.
+        beta: share of the fish it drives.
+        root: the round's dataset root.
+        extra: more ``fishbot-record`` arguments.
+    """
+    meta = root / "meta" / "fishbot.json"
+    if meta.is_file() and json.loads(meta.read_text()).get("complete"):
+        print(f"= {root} already recorded", flush=True)
+        return
+    exe = str(Path(sys.executable).with_name("fishbot-record"))
+    args = [f"--recipe={recipe}", f"--seed={seed}", f"--policy_path={checkpoint}", f"--dagger_beta={beta}"]
+    args += [f"--root={root}", *extra]
+    if root.exists() or root.with_name(root.name + ".parts").exists():
+        args.append("--resume=true")
+    print("+ fishbot-record " + " ".join(args), flush=True)
+    subprocess.run([exe, *args], check=True)
+
+
+def aggregate(repo_id: str, roots: list[Path], out: Path) -> None:
+    """Merge ``roots`` into ``out`` with LeRobot's ``aggregate_datasets`` (atomically; skipped if done).
+
+    Args:
+        repo_id: the aggregate's repo id.
+        roots: the datasets, in order.
+        out: the aggregate's root.
+    """
+    if (out / "meta" / "info.json").is_file():
+        return
+    import shutil
+
+    from lerobot.datasets.aggregate import aggregate_datasets
+
+    tmp = out.with_name(out.name + ".tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    aggregate_datasets(
+        repo_ids=[repo_id] * len(roots),
+        aggr_repo_id=repo_id,
+        roots=roots,
+        aggr_root=tmp,
+        concatenate_data=False,
+    )
+    tmp.rename(out)
+
+
+def dagger(
+    a: argparse.Namespace, repo_id: str, root: Path, out: Path, checkpoint: Path, common: list[str]
+) -> Path:
+    """Run ``a.dagger_rounds`` DAgger rounds from ``checkpoint``; returns the last round's checkpoint.
+
+    Args:
+        a: the parsed arguments.
+        repo_id: the dataset's repo id.
+        root: the original dataset.
+        out: the run folder.
+        checkpoint: the checkpoint the first round rolls out.
+        common: ``lerobot-train`` arguments shared by every run (dataset arguments are replaced).
+
+    Returns:
+        The final checkpoint.
+    """
+    recipe_info = json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]
+    seed = int(recipe_info.get("seed", 0))
+    recipe = a.dagger_recipe
+    if recipe is None:  # the dataset's own recording config, as a recipe file
+        import yaml
+
+        per_run = ("root", "recipe", "resume", "push_to_hub", "private", "policy_path", "dagger_beta", "seed")
+        recipe_file = out / "dagger" / "recipe.yaml"
+        recipe_file.parent.mkdir(parents=True, exist_ok=True)
+        recipe_file.write_text(yaml.safe_dump({k: v for k, v in recipe_info.items() if k not in per_run}))
+        recipe = str(recipe_file)
+    rounds = []
+    shared = [c for c in common if not c.startswith(("--dataset.root=", "--dataset.repo_id="))]
+    for r in range(1, a.dagger_rounds + 1):
+        base = out / "dagger" / f"round-{r}"
+        extra = [f"--max_steps={a.dagger_max_steps}"] if a.dagger_max_steps else []
+        record_round(recipe, seed + r, checkpoint, a.dagger_beta, base / "data", extra)
+        rounds.append(base / "data")
+        aggregate(repo_id, [root, *rounds], base / "aggregate")
+        train_run(
+            base / "train",
+            a.dagger_steps,
+            [
+                f"--policy.path={checkpoint}",
+                f"--dataset.repo_id={repo_id}",
+                f"--dataset.root={base / 'aggregate'}",
+                *shared,
+            ],
+        )
+        checkpoint = base / "train" / "checkpoints" / "last" / "pretrained_model"
+    return checkpoint
+
+
 def main(argv: list[str] | None = None) -> None:
     """Train both stages (see the module docstring).
 
@@ -71,9 +209,21 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--policy_type", required=True, choices=LEARNED_POLICY_TYPES)
     p.add_argument("--dataset_root", required=True, help="a recorded fishbot dataset")
     p.add_argument("--repo_id", default=None, help="dataset id (default: the one stored in the dataset)")
+    p.add_argument("--schedule", choices=("two_stage", "joint"), default="two_stage")
     p.add_argument("--representation_steps", type=int, default=20000)
     p.add_argument("--control_steps", type=int, default=5000)
+    p.add_argument(
+        "--steps", type=int, default=None, help="joint / single-stage steps (default control_steps)"
+    )
+    p.add_argument("--save_freq", type=int, default=1000)
     p.add_argument("--batch_size", type=int, default=64)
+    p.add_argument("--dagger_rounds", type=int, default=0, help="DAgger rounds after training (0: none)")
+    p.add_argument(
+        "--dagger_recipe", default=None, help="recipe each round records (default: the dataset's own config)"
+    )
+    p.add_argument("--dagger_beta", type=float, default=1.0, help="share of the fish the policy drives")
+    p.add_argument("--dagger_steps", type=int, default=1000, help="fine-tuning steps per round")
+    p.add_argument("--dagger_max_steps", type=int, default=None, help="cap on a DAgger scene's steps")
     p.add_argument("--output_dir", default=None, help="default outputs/train/<policy_type>")
     a = p.parse_args(argv)
     root = Path(a.dataset_root)
@@ -94,34 +244,36 @@ def main(argv: list[str] | None = None) -> None:
         "--dataset.video_backend=pyav",
         "--policy.push_to_hub=false",
         f"--batch_size={a.batch_size}",
+        f"--save_freq={a.save_freq}",
         *extra,
     ]
+    single = a.steps or a.control_steps
     if not is_staged(a.policy_type):
-        lerobot_train(
-            [f"--policy.type={a.policy_type}", f"--steps={a.control_steps}", f"--output_dir={out}", *common]
+        train_run(out, single, [f"--policy.type={a.policy_type}", *common])
+        final = out / "checkpoints" / "last" / "pretrained_model"
+    elif a.schedule == "joint":
+        train_run(out, single, [f"--policy.type={a.policy_type}", "--policy.train_stage=joint", *common])
+        final = out / "checkpoints" / "last" / "pretrained_model"
+    else:
+        stage1, stage2 = out / "representation", out / "control"
+        train_run(
+            stage1,
+            a.representation_steps,
+            [f"--policy.type={a.policy_type}", "--policy.train_stage=representation", *common],
         )
-        print(f"checkpoint: {out / 'checkpoints' / 'last' / 'pretrained_model'}")
-        return
-    stage1, stage2 = out / "representation", out / "control"
-    lerobot_train(
-        [
-            f"--policy.type={a.policy_type}",
-            "--policy.train_stage=representation",
-            f"--steps={a.representation_steps}",
-            f"--output_dir={stage1}",
-            *common,
-        ]
-    )
-    lerobot_train(
-        [
-            f"--policy.path={stage1 / 'checkpoints' / 'last' / 'pretrained_model'}",
-            "--policy.train_stage=control",
-            f"--steps={a.control_steps}",
-            f"--output_dir={stage2}",
-            *common,
-        ]
-    )
-    print(f"checkpoint: {stage2 / 'checkpoints' / 'last' / 'pretrained_model'}")
+        train_run(
+            stage2,
+            a.control_steps,
+            [
+                f"--policy.path={stage1 / 'checkpoints' / 'last' / 'pretrained_model'}",
+                "--policy.train_stage=control",
+                *common,
+            ],
+        )
+        final = stage2 / "checkpoints" / "last" / "pretrained_model"
+    if a.dagger_rounds:
+        final = dagger(a, repo_id, root, out, final, common)
+    print(f"checkpoint: {final}")
 
 
 if __name__ == "__main__":

@@ -31,15 +31,22 @@ class LeRobotCLI:
         self.bin = Path(sys.executable).parent
 
     def run(
-        self, exe: str, *args: str, launcher: tuple[str, ...] = (), check: bool = True
+        self,
+        exe: str,
+        *args: str,
+        launcher: tuple[str, ...] = (),
+        check: bool = True,
+        env: dict[str, str] | None = None,
     ) -> subprocess.CompletedProcess:
         """Run ``exe`` (e.g. ``lerobot-eval``); returns the finished process (stdout + stderr in ``.log``).
-        With ``check`` (default) it must succeed; without, it must fail."""
+        With ``check`` (default) it must succeed; without, it must fail. ``env`` adds variables."""
         cmd = [
             *(str(self.bin / part) if i == 0 else part for i, part in enumerate(launcher)),
             str(self.bin / exe),
         ]
-        proc = subprocess.run([*cmd, *args], capture_output=True, text=True, env=self.env, timeout=600)
+        proc = subprocess.run(
+            [*cmd, *args], capture_output=True, text=True, env={**self.env, **(env or {})}, timeout=600
+        )
         assert (proc.returncode == 0) == check, proc.stderr[-3000:]
         proc.log = proc.stdout + proc.stderr
         return proc
@@ -53,6 +60,7 @@ class LeRobotCLI:
         batch_size: int = 4,
         launcher: tuple[str, ...] = (),
         check: bool = True,
+        env: dict[str, str] | None = None,
     ) -> subprocess.CompletedProcess:
         """``lerobot-train`` on the smoke dataset (``fishbot/smoke``) at ``root``, saving at the end."""
         return self.run(
@@ -72,6 +80,7 @@ class LeRobotCLI:
             *args,
             launcher=launcher,
             check=check,
+            env=env,
         )
 
 

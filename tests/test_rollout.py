@@ -3,7 +3,6 @@
 
 import numpy as np
 import pytest
-import torch
 
 from fishbot import schema
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
@@ -123,20 +122,9 @@ def test_keep_and_callbacks(school):
 @pytest.fixture(scope="module")
 def toy_checkpoint(tmp_path_factory):
     """An untrained ``bc_img`` checkpoint folder with its processors, as lerobot-train saves one."""
-    from lerobot.policies import make_pre_post_processors
+    from fishbot.policies.reference import save_toy_checkpoint
 
-    from fishbot.policies.reference import build_policy
-
-    torch.manual_seed(0)
-    policy = build_policy("bc_img", labels=False)
-    stats = {schema.KEY_ACTION: {"min": schema.ACTION_LOW.tolist(), "max": schema.ACTION_HIGH.tolist()}}
-    stats = {k: {s: torch.tensor(v) for s, v in d.items()} for k, d in stats.items()}
-    preprocessor, postprocessor = make_pre_post_processors(policy.config, dataset_stats=stats)
-    path = tmp_path_factory.mktemp("ckpt") / "pretrained_model"
-    policy.save_pretrained(path)
-    preprocessor.save_pretrained(path)
-    postprocessor.save_pretrained(path)
-    return path
+    return save_toy_checkpoint(tmp_path_factory.mktemp("ckpt") / "pretrained_model", "bc_img")
 
 
 @pytest.mark.parametrize("n_fish", [1, 2])

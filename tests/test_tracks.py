@@ -1,6 +1,7 @@
 """Track specs (paper §3.2), their determinism, and the random-track generator."""
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -141,3 +142,38 @@ def test_a_new_track_needs_only_its_registry_entry(monkeypatch, tmp_path):
     vec.reset(seed=0)
     assert vec.school.track.spec == spec
     vec.close()
+
+
+def test_random_task_strings_resolve_and_round_trip():
+    spec = get_track_spec("random:12,curvature=0.09,n_gates=6,gate_width=1.3")
+    assert spec == get_track_spec(spec.name)
+    same = random_track_spec(12, n_gates=6, curvature=0.09, gate=GateSize(width=1.3), name=spec.name)
+    assert spec == same
+    assert get_track_spec("random:3").n_gates == random_track_spec(3).n_gates
+
+
+@pytest.mark.parametrize(
+    ("task", "match"),
+    [
+        ("random:x", "the seed must be an integer"),
+        ("random:1,foo=2", "is not key=value with a key in"),
+        ("random:1,n_gates=x", "n_gates must be a number"),
+        ("random:1,spacing=-1", "spacing must be a positive number"),
+        ("nope", "a random track 'random:<seed>"),
+    ],
+)
+def test_bad_task_strings_say_what_is_accepted(task, match):
+    with pytest.raises(ValueError, match=match):
+        get_track_spec(task)
+
+
+def test_a_track_file(tmp_path):
+    path = tmp_path / "my_track.json"
+    path.write_text(json.dumps({"kind": "straight", "n_gates": 4, "length": 30.0, "gate": {"width": 1.8}}))
+    spec = get_track_spec(str(path))
+    assert (spec.name, spec.n_gates, spec.gate.width) == ("my_track", 4, 1.8)
+    path.write_text(json.dumps({"kind": "straight", "n_gates": 4, "lenght": 30.0}))
+    with pytest.raises(ValueError, match=r"unknown fields \['lenght'\]"):
+        get_track_spec(str(path))
+    with pytest.raises(ValueError, match="does not exist"):
+        get_track_spec(str(tmp_path / "missing.json"))

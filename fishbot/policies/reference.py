@@ -9,6 +9,8 @@ so the values are deterministic on a given torch build.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import torch
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.policies.factory import get_policy_class, make_policy_config
@@ -77,3 +79,28 @@ def reference_outputs(policy_type: str, seed: int = 0) -> dict[str, torch.Tensor
     out = {"loss": loss.reshape(1), "actions": actions}
     out.update({k: torch.tensor([v]) for k, v in logs.items()})
     return out
+
+
+def save_toy_checkpoint(path: str | Path, policy_type: str = "bc_img", seed: int = 0) -> Path:
+    """Save an untrained checkpoint folder with its processors, laid out as ``lerobot-train`` saves one.
+
+    Args:
+        path: the ``pretrained_model`` folder to write.
+        policy_type: a learned policy type (trained on unlabelled 64×64 frames).
+        seed: torch seed of the weights.
+
+    Returns:
+        The folder.
+    """
+    from lerobot.policies import make_pre_post_processors
+
+    torch.manual_seed(seed)
+    policy = build_policy(policy_type, labels=False)
+    stats = {schema.KEY_ACTION: {"min": schema.ACTION_LOW.tolist(), "max": schema.ACTION_HIGH.tolist()}}
+    tensors = {k: {s: torch.tensor(v) for s, v in d.items()} for k, d in stats.items()}
+    preprocessor, postprocessor = make_pre_post_processors(policy.config, dataset_stats=tensors)
+    path = Path(path)
+    policy.save_pretrained(path)
+    preprocessor.save_pretrained(path)
+    postprocessor.save_pretrained(path)
+    return path

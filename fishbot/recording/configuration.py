@@ -91,6 +91,13 @@ class RecordConfig:
     """Fraction of scenes recorded without gate labels (``observation.gate_pose_valid`` = 0)."""
     max_steps: int | None = None
     """Cap on the steps of a scene (default: the env's time limit)."""
+    policy_path: str | None = None
+    """DAgger: a checkpoint (``pretrained_model`` folder) drives the fish it is drawn for (see
+    ``dagger_beta``), stepped as ``lerobot-eval`` steps it; every frame still stores the expert's clean
+    command for the state the fish is in, so the data covers the states the learner visits."""
+    dagger_beta: float = 1.0
+    """With ``policy_path``: probability that the policy (not the expert) drives a fish, drawn once per
+    fish and scene; the expert drives the others (with DART noise)."""
     seed: int = 0
     """Seed of the whole plan (track seeds, scene seeds, labels, gate sizes)."""
     workers: int = 2
@@ -139,6 +146,12 @@ class RecordConfig:
             raise ValueError(f"--dart_noise must be 4 finite numbers >= 0, got {self.dart_noise!r}")
         if not isinstance(self.workers, int) or self.workers < 1:
             raise ValueError(f"--workers must be an integer >= 1, got {self.workers!r}")
+        if not 0.0 <= self.dagger_beta <= 1.0:
+            raise ValueError(f"--dagger_beta must be in [0, 1], got {self.dagger_beta!r}")
+        if self.policy_path is not None:
+            from fishbot.benchmark.runner import checkpoint_kind
+
+            checkpoint_kind(Path(self.policy_path))  # a clear error now, not in a worker
         if self.max_steps is not None and self.max_steps < 1:
             raise ValueError(f"--max_steps must be >= 1, got {self.max_steps!r}")
         if "/" not in self.repo_id:

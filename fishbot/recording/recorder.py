@@ -37,7 +37,7 @@ from fishbot.logs import quiet_third_party_logs
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.lerobot_speedups import fast_episode_writes
 from fishbot.recording.plan import Scene, make_plan
-from fishbot.rollout import ExpertActor, Step, rollout
+from fishbot.rollout import Actor, ExpertActor, MixedActor, PolicyActor, Step, rollout
 
 logger = logging.getLogger(__name__)
 SCENE_META = "scene.json"
@@ -63,20 +63,62 @@ def _jsonable(x: Any) -> Any:
     return x
 
 
-def scene_identity(scene: Scene) -> dict:
+def scene_identity(scene: Scene, config: RecordConfig | None = None) -> dict:
     """What must match for a finished part to count as this plan's scene (resume safety)."""
-    return {
+    identity = {
         "track": _jsonable(scene.track),
         "seed": scene.seed,
         "expert_seed": scene.expert_seed,
         "labelled": scene.labelled,
     }
+    if config is not None and config.policy_path is not None:
+        identity["dagger"] = {"policy": policy_fingerprint(config.policy_path), "beta": config.dagger_beta}
+    return identity
+
+
+def policy_fingerprint(path: str) -> str:
+    """sha256 of a checkpoint's config and weights (a DAgger scene records which policy drove it)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in ("config.json", "model.safetensors"):
+        h.update((Path(path) / name).read_bytes())
+    return h.hexdigest()
+
+
+_POLICIES: dict[str, Any] = {}
+"""DAgger policies loaded in this process, by path (a worker loads each once)."""
+
+
+def make_actor(config: RecordConfig, scene: Scene, env: FishSchoolVectorEnv) -> Actor:
+    """The expert with DART noise, or, with ``policy_path``, the DAgger mix of a checkpoint and it."""
+    expert = ExpertActor.for_env(
+        env, noise_std=config.dart_noise, rng=np.random.default_rng(scene.expert_seed)
+    )
+    if config.policy_path is None:
+        return expert
+    if config.policy_path not in _POLICIES:
+        import torch
+
+        from fishbot.envs.configs import FishbotEnv
+
+        torch.set_num_threads(1)  # one worker per core
+        env_cfg = FishbotEnv(fpv_width=config.fpv_width, fpv_height=config.fpv_height)
+        _POLICIES[config.policy_path] = PolicyActor.from_pretrained(config.policy_path, env_cfg, device="cpu")
+    return MixedActor(
+        expert,
+        _POLICIES[config.policy_path],
+        beta=config.dagger_beta,
+        per="episode",
+        rng=np.random.default_rng([scene.expert_seed, 1]),
+    )
 
 
 def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]], dict]:
-    """Run the expert on one scene; returns per-fish frame lists and the scene's metadata.
+    """Run the expert (or the DAgger mix) on one scene; returns per-fish frame lists and scene metadata.
 
-    The executed action is the expert's command plus DART noise; the frame stores the clean command.
+    The executed action is the expert's command plus DART noise, or the policy's where it drives; the
+    frame always stores the expert's clean command.
     """
     env = FishSchoolVectorEnv(
         n_fish=config.n_fish,
@@ -89,9 +131,7 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
         randomization=config.randomization.ranges,
         max_episode_steps=config.max_steps,
     )
-    actor = ExpertActor.for_env(
-        env, noise_std=config.dart_noise, rng=np.random.default_rng(scene.expert_seed)
-    )
+    actor = make_actor(config, scene, env)
     n = config.n_fish
     frames: list[list[dict]] = [[] for _ in range(n)]
     valid = np.array([1.0 if scene.labelled else 0.0], dtype=np.float32)
@@ -130,12 +170,17 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
             "collisions": int(info["collisions"][i]),
             "success": bool(info["is_success"][i]),
             "termination": str(info["termination"][i]),
+            **(
+                {"policy_drove": bool(actor.policy_acts[i])}
+                if isinstance(actor, MixedActor) and actor.policy_acts is not None
+                else {}
+            ),
         }
         for i in range(n)
     ]
     meta = {
         "scene": scene.index,
-        **scene_identity(scene),
+        **scene_identity(scene, config),
         "task": env.task_description,
         "n_fish": n,
         "motion_mode": config.motion_mode,
@@ -223,9 +268,13 @@ def check_resume(config: RecordConfig, plan: list[Scene], parts: Path) -> None:
         meta_path = parts / scene.name / SCENE_META
         if meta_path.exists():
             stored = json.loads(meta_path.read_text())
-            if {k: stored[k] for k in scene_identity(scene)} != scene_identity(scene):
+            identity = scene_identity(scene, config)
+            if {k: stored.get(k) for k in identity} != identity or ("dagger" in stored) != (
+                "dagger" in identity
+            ):
                 raise ValueError(
-                    f"{parts / scene.name} was recorded with another recipe (track, seed or labels differ); "
+                    f"{parts / scene.name} was recorded with another recipe (track, seed, labels or DAgger "
+                    "policy differ); "
                     "resume with the recipe and flags of the original recording, or choose another --root"
                 )
     existing = (
@@ -310,6 +359,10 @@ def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Pa
         aggr_repo_id=config.repo_id,
         roots=[parts / s.name for s in scenes],
         aggr_root=tmp,
+        # LeRobot appends each part to one growing parquet file by reading it back and rewriting it;
+        # with PNG frames in the table that re-encodes every earlier frame per part (quadratic).
+        # One file per scene keeps the merge linear; video tables are small, so they stay packed.
+        concatenate_data=config.image_dtype != "image",
     )
     _labelled_gate_pose_stats(tmp)
     episodes: list[dict[str, Any]] = []

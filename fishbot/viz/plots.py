@@ -26,6 +26,7 @@ def plot_trajectories(
     labels: Sequence[str] | None = None,
     show_heights: bool = True,
     dpi: int = 130,
+    failed: Sequence[bool] | None = None,
 ) -> Path:
     """Save a PNG with the gates and the fish trajectories seen from above (x-y).
 
@@ -43,6 +44,8 @@ def plot_trajectories(
         labels: legend label per fish; default ``fish i``.
         show_heights: add the z-profile panel.
         dpi: resolution of the saved figure.
+        failed: per fish, whether its run failed: its end gets a large black-edged red cross. With more
+            than 8 fish the legend lists only the gates, start and failures.
 
     Returns:
         The path written.
@@ -97,13 +100,29 @@ def plot_trajectories(
         txt = p[:2] + left * (gate.width / 2 + 0.9)
         ax.text(txt[0], txt[1], str(g), color=GATE_COLOR, fontsize=8, ha="center", va="center", zorder=4)
 
+    failed = list(failed) if failed is not None else [False] * len(trajs)
+    many = len(trajs) > 8
+    first_failure = True
     for i, (tr, label) in enumerate(zip(trajs, labels, strict=True)):
         if len(tr) == 0:
             continue
         c = fish_color(i)
-        ax.plot(tr[:, 0], tr[:, 1], color=c, lw=1.3, label=label, zorder=2)
+        ax.plot(tr[:, 0], tr[:, 1], color=c, lw=1.0 if many else 1.3, label=None if many else label, zorder=2)
         ax.plot(tr[0, 0], tr[0, 1], "o", color=c, ms=6, mec="k", mew=0.6, zorder=5)
         ax.plot(tr[-1, 0], tr[-1, 1], "x", color=c, ms=7, mew=1.8, zorder=5)
+        if failed[i]:
+            ax.plot(
+                tr[-1, 0],
+                tr[-1, 1],
+                "X",
+                color=GATE_COLOR,
+                ms=12,
+                mec="k",
+                mew=1.0,
+                zorder=6,
+                label="failed run" if first_failure else None,
+            )
+            first_failure = False
     sx, sy = track.start_pos[:2]
     ax.plot(sx, sy, "k*", ms=10, label="start", zorder=6)
     ax.set_aspect("equal", adjustable="datalim")
@@ -118,7 +137,13 @@ def plot_trajectories(
         for i, (tr, label) in enumerate(zip(trajs, labels, strict=True)):
             if len(tr) == 0:
                 continue
-            axz.plot(track_progress(track, tr), tr[:, 2], color=fish_color(i), lw=1.2, label=label)
+            axz.plot(
+                track_progress(track, tr),
+                tr[:, 2],
+                color=fish_color(i),
+                lw=1.2,
+                label=None if many else label,
+            )
         zc, s_gate = pts[1:, 2], arc[1:]
         axz.errorbar(
             s_gate,
@@ -134,7 +159,7 @@ def plot_trajectories(
         axz.set_xlabel("progress along the track (m)")
         axz.set_ylabel("z (m)")
         axz.grid(True, alpha=0.3)
-        axz.legend(loc="best", fontsize=7, ncol=min(len(trajs) + 1, 5))
+        axz.legend(loc="best", fontsize=7, ncol=1 if many else min(len(trajs) + 1, 5))
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path

@@ -36,3 +36,13 @@ def test_create_envs_single_and_school():
 def test_bad_n_fish():
     with pytest.raises(ValueError, match="n_fish must be >= 1"):
         FishbotEnv(n_fish=0)
+
+
+def test_lerobot_task_accepts_a_random_track():
+    """``--env.task=random:<seed>,...`` reaches the env: lerobot-eval can run held-out tracks."""
+    envs = FishbotEnv(task="random:5,n_gates=4,curvature=0.08", n_fish=2).create_envs(n_envs=1)
+    school = envs["fishbot"][0]
+    spec = school.school.track.spec
+    assert (spec.kind, spec.seed, spec.n_gates, spec.curvature) == ("random", 5, 4, 0.08)
+    assert school.call("task")[0] == "random:5,n_gates=4,curvature=0.08"
+    school.close()

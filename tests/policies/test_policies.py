@@ -230,9 +230,17 @@ def test_regression_artifacts(policy_type):
 
 
 def test_two_process_data_parallel_training(smoke_root, tmp_path, lerobot):
-    """The documented scale-out command (torchrun + the stock lerobot-train), with 2 CPU processes."""
+    """The documented scale-out command (torchrun + the stock lerobot-train), with 2 CPU processes.
+
+    ``--standalone`` rendezvouses on a free port (the default, 29500, may be taken by another job on a
+    shared host) and gloo talks over loopback (the hostname may resolve to an address the sandbox does
+    not route)."""
     proc = lerobot.train(
-        smoke_root, tmp_path / "ddp", "--policy.type=cmvae", launcher=("torchrun", "--nproc-per-node=2")
+        smoke_root,
+        tmp_path / "ddp",
+        "--policy.type=cmvae",
+        launcher=("torchrun", "--standalone", "--nproc-per-node=2"),
+        env={"GLOO_SOCKET_IFNAME": "lo"},
     )
     assert "Effective batch size: 4 x 2 = 8" in proc.log
     state = json.loads((tmp_path / "ddp/checkpoints/last/training_state/training_step.json").read_text())
@@ -346,3 +354,24 @@ def test_old_config_migration_stays_strict_about_unknown_fields(tmp_path):
     )
     with pytest.raises(DecodingError, match="n_zz"):
         PreTrainedConfig.from_pretrained(tmp_path)
+
+
+def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path):
+    """scripts/train_policy.py --dagger_rounds=1: train, roll the checkpoint out with the expert
+    labelling, aggregate, fine-tune from the checkpoint on the aggregate."""
+    script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
+    cmd = [sys.executable, str(script), "--policy_type=bc_full", f"--dataset_root={smoke_root}", "--steps=2"]
+    cmd += ["--batch_size=4", f"--output_dir={tmp_path}", "--dagger_rounds=1", "--dagger_steps=2"]
+    cmd += ["--dagger_max_steps=15", "--"]
+    cmd += ["--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    round_dir = tmp_path / "dagger" / "round-1"
+    episodes = json.loads((round_dir / "data" / "meta" / "fishbot.json").read_text())["episodes"]
+    assert episodes and all(e["policy_drove"] for e in episodes) and all(e["frames"] <= 15 for e in episodes)
+    base = json.loads((smoke_root / "meta" / "info.json").read_text())["total_episodes"]
+    merged = json.loads((round_dir / "aggregate" / "meta" / "info.json").read_text())["total_episodes"]
+    assert merged == base + len(episodes)
+    final = round_dir / "train" / "checkpoints" / "last" / "pretrained_model"
+    config = json.loads((final / "config.json").read_text())
+    assert config["type"] == "bc_full" and proc.stdout.strip().endswith(f"checkpoint: {final}")

@@ -1,0 +1,229 @@
+"""The report of a benchmark run: a Table-1-style Markdown table, the JSON of every trial, plots.
+
+Everything here is computed from the trial files alone, so one run, a resumed run and the union of
+several shards give the same ``results.json`` and ``table.md``. Wall-clock timings (which differ
+between runs) go to ``timing.json`` only.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fishbot.benchmark.suites import Suite
+
+PAPER_TABLE1 = {"BC_unc": 98.89, "BC_reg": 89.11, "BC_full": 18.00, "BC_img": 16.22}
+"""Gate-traversal rates (%) of the paper's Table 1 (noisy S-track, 3 fish x 15 gates x 10 trials)."""
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval of a binomial rate (95 % by default).
+
+    Args:
+        successes: number of successes.
+        n: number of trials (0 gives the whole [0, 1]).
+        z: the normal quantile.
+
+    Returns:
+        ``(low, high)`` in [0, 1].
+    """
+    if n == 0:
+        return 0.0, 1.0
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def metrics(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Aggregate trial records (any mix of conditions) into the table's numbers.
+
+    Args:
+        records: trial records.
+
+    Returns:
+        gates passed / total, rate, its 95 % Wilson interval, full-track successes, collisions and the
+        mean completion time of the fish that passed every gate.
+    """
+    fish = [f for r in records for f in r["fish"]]
+    passed = sum(f["gates_passed"] for f in fish)
+    total = sum(f["n_gates"] for f in fish)
+    lo, hi = wilson_interval(passed, total)
+    times = [f["time_s"] for f in fish if f["success"]]
+    return {
+        "trials": len(records),
+        "fish": len(fish),
+        "gates_passed": passed,
+        "gates_total": total,
+        "rate": passed / total if total else 0.0,
+        "ci95": [round(lo, 4), round(hi, 4)],
+        "full_track_successes": sum(bool(f["success"]) for f in fish),
+        "collisions": sum(f["collisions"] for f in fish),
+        "mean_completion_time_s": round(float(np.mean(times)), 2) if times else None,
+    }
+
+
+def _public(record: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in record.items() if k not in ("trajectories", "timing")}
+
+
+def build_results(suite: Suite, strategies: list[dict[str, Any]], records: list[dict[str, Any]]) -> dict:
+    """The run's ``results.json``: per strategy and condition, the metrics; and every trial.
+
+    Args:
+        suite: the suite.
+        strategies: ``{name, kind, path, fingerprint}`` per strategy, in order.
+        records: the trial records.
+
+    Returns:
+        The results (deterministic in the records).
+    """
+    order = {(s["name"], c.name): i for i, s in enumerate(strategies) for c in suite.conditions}
+    records = sorted(records, key=lambda r: (order[(r["strategy"], r["condition"])], r["trial"]))
+    summary: dict[str, Any] = {}
+    for s in strategies:
+        mine = [r for r in records if r["strategy"] == s["name"]]
+        per = {c.name: metrics([r for r in mine if r["condition"] == c.name]) for c in suite.conditions}
+        summary[s["name"]] = {"all": metrics(mine), "conditions": per}
+    return {
+        "suite": suite.name,
+        "description": suite.description,
+        "motion_mode": records[0]["motion_mode"] if records else None,
+        "strategies": strategies,
+        "summary": summary,
+        "trials": [_public(r) for r in records],
+    }
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2f} %"
+
+
+def _row(name: str, m: dict[str, Any], condition: str | None, paper: str | None) -> str:
+    lo, hi = m["ci95"]
+    time_s = "–" if m["mean_completion_time_s"] is None else f"{m['mean_completion_time_s']:.1f}"
+    cells = [name, *([condition] if condition is not None else [])]
+    cells += [
+        f"{m['gates_passed']}/{m['gates_total']}",
+        _pct(m["rate"]),
+        f"{100 * lo:.1f}–{100 * hi:.1f} %",
+        f"{m['full_track_successes']}/{m['fish']}",
+        str(m["collisions"]),
+        time_s,
+    ]
+    if paper is not None:
+        cells.append(paper)
+    return "| " + " | ".join(cells) + " |"
+
+
+def format_table(results: dict[str, Any], suite: Suite) -> str:
+    """The Markdown table of ``results``: one row per strategy (and condition, for several).
+
+    Args:
+        results: :func:`build_results` output.
+        suite: the suite.
+
+    Returns:
+        Markdown text.
+    """
+    paper = suite.name == "paper"
+    several = len(suite.conditions) > 1
+    head = ["strategy", *(["condition"] if several else [])]
+    head += ["gates traversed", "rate", "95 % Wilson", "full-track successes", "collisions", "mean time (s)"]
+    if paper:
+        head.append("paper (Table 1)")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for s in results["strategies"]:
+        summ = results["summary"][s["name"]]
+        ref = (f"{PAPER_TABLE1[s['name']]:.2f} %" if s["name"] in PAPER_TABLE1 else "–") if paper else None
+        if several:
+            for c in suite.conditions:
+                lines.append(_row(s["name"], summ["conditions"][c.name], c.name, ref))
+            lines.append(_row(f"**{s['name']}**", summ["all"], "**all**", ref))
+        else:
+            lines.append(_row(s["name"], summ["all"], None, ref))
+    mode = results["motion_mode"]
+    note = (
+        f"\nSuite `{suite.name}` ({mode} motion): {suite.description} Rate: gates passed over gate "
+        "passages of complete runs; full-track successes: fish that passed every gate; mean time: over "
+        "those fish.\n"
+    )
+    return "\n".join(lines) + "\n" + note
+
+
+def format_timing(records: list[dict[str, Any]]) -> list[str]:
+    """Lines comparing policy-driven and env-only stepping (trial 0 of each condition).
+
+    Args:
+        records: trial records (with ``timing``).
+
+    Returns:
+        One line per timed trial.
+    """
+    out = []
+    for r in records:
+        t = r.get("timing")
+        if t:
+            out.append(
+                f"{r['strategy']:>10} {r['condition']:<16} {r['n_fish']} fish: policy-driven "
+                f"{t['policy_steps_per_s']:7.1f} steps/s, env only {t['env_only_steps_per_s']:7.1f} "
+                f"steps/s, ratio {t['ratio']:.2f}"
+            )
+    return out
+
+
+def plot_strategy(
+    suite: Suite, strategy: str, records: list[dict[str, Any]], path: Path, title: str | None = None
+) -> Path:
+    """Top view of the first condition's trials of one strategy: gates, every fish path, failures.
+
+    On a fixed track all trials are overlaid; where each trial has its own track (random tasks), the
+    first trial is drawn.
+
+    Args:
+        suite: the suite.
+        strategy: the strategy name.
+        records: its trial records (with trajectories).
+        path: the PNG to write.
+        title: figure title.
+
+    Returns:
+        The path written.
+    """
+    from fishbot import viz
+    from fishbot.tracks import build_track
+
+    condition = suite.conditions[0]
+    mine = sorted(
+        (r for r in records if r["strategy"] == strategy and r["condition"] == condition.name),
+        key=lambda r: r["trial"],
+    )
+    if "{seed}" in condition.task:
+        mine = mine[:1]
+    track = build_track(condition.track_spec(mine[0]["trial"]))
+    trajs, failed, labels = [], [], []
+    for r in mine:
+        for i, (f, tr) in enumerate(zip(r["fish"], r["trajectories"], strict=True)):
+            trajs.append(np.asarray(tr, dtype=float).reshape(-1, 3))
+            failed.append(not f["success"])
+            labels.append(f"trial {r['trial']} fish {i}: {f['gates_passed']}/{f['n_gates']}")
+    m = metrics(mine)
+    default_title = (
+        f"{strategy} on {condition.name}: {m['gates_passed']}/{m['gates_total']} gates "
+        f"({_pct(m['rate'])}), {m['full_track_successes']}/{m['fish']} full runs"
+    )
+    return viz.plot_trajectories(
+        track, trajs, path, title=title or default_title, labels=labels, failed=failed
+    )
+
+
+def write_results(path: Path, results: dict[str, Any]) -> Path:
+    """Write ``results.json`` (sorted keys, so equal results give equal bytes)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
+    return path

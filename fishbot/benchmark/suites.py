@@ -1,0 +1,116 @@
+"""Benchmark suites: named lists of conditions, read from the one suite file ``suites.yaml``.
+
+A :class:`Condition` is one scene family (task, school size, water) run for a number of seeded trials;
+:meth:`Condition.trial_env_kwargs` gives the exact ``FishSchoolVectorEnv`` arguments of trial ``k``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+from typing import Any
+
+import yaml
+
+from fishbot.envs.randomization import Randomization
+from fishbot.tracks import TrackSpec, get_track_spec
+
+SUITE_FILE = "suites.yaml"
+"""The suite file, shipped inside ``fishbot.benchmark``."""
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One scene family of a suite, run for ``trials`` seeded episodes."""
+
+    name: str
+    """Short name (a table row, a folder)."""
+    task: str
+    """Track name, ``random:{seed},...`` (``{seed}`` becomes the trial's seed) or a track file."""
+    n_fish: int = 1
+    """Fish swimming together in each trial."""
+    trials: int = 1
+    """Number of trials (episodes)."""
+    seed: int = 0
+    """Trial ``k`` resets the env with ``seed + k``."""
+    water: dict[str, Any] | None = None
+    """Ranges of :class:`~fishbot.envs.randomization.Randomization` drawn per trial; None: default look."""
+    episode_length: int | None = None
+    """Time limit in steps; None: the track's default."""
+
+    def __post_init__(self) -> None:
+        if self.trials < 1 or self.n_fish < 1:
+            raise ValueError(f"condition {self.name!r}: trials and n_fish must be >= 1")
+        if self.water is not None:
+            unknown = set(self.water) - {f.name for f in dataclasses.fields(Randomization)}
+            if unknown:
+                raise ValueError(f"condition {self.name!r}: unknown water keys {sorted(unknown)}")
+        self.track_spec(0)  # a bad task fails when the suite is read, not mid-run
+
+    def trial_seed(self, trial: int) -> int:
+        """The env reset seed of trial ``trial``."""
+        return self.seed + trial
+
+    def track_spec(self, trial: int) -> TrackSpec:
+        """The track of trial ``trial`` (a new random track per trial where the task has ``{seed}``)."""
+        return get_track_spec(self.task.format(seed=self.trial_seed(trial)))
+
+    def randomization(self) -> Randomization | None:
+        """The water ranges of the condition, or None for the default look."""
+        if self.water is None:
+            return None
+        ranges: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in self.water.items()}
+        return Randomization(**ranges)
+
+    def trial_env_kwargs(self, trial: int) -> dict[str, Any]:
+        """``FishSchoolVectorEnv`` keyword arguments of trial ``trial`` (observations and render aside)."""
+        kwargs: dict[str, Any] = {
+            "n_fish": self.n_fish,
+            "task": self.track_spec(trial),
+            "randomize": self.water is not None,
+            "randomization": self.randomization(),
+        }
+        if self.episode_length is not None:
+            kwargs["max_episode_steps"] = self.episode_length
+        return kwargs
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A named list of conditions."""
+
+    name: str
+    """Suite name (``--suite``)."""
+    description: str
+    """What it measures."""
+    conditions: tuple[Condition, ...] = field(default_factory=tuple)
+    """Its conditions, in report order."""
+
+    @property
+    def n_trials(self) -> int:
+        """Trials over all conditions."""
+        return sum(c.trials for c in self.conditions)
+
+
+@cache
+def suites() -> dict[str, Suite]:
+    """Every suite of the suite file, by name (read once)."""
+    text = resources.files("fishbot.benchmark").joinpath(SUITE_FILE).read_text()
+    out = {}
+    for name, body in yaml.safe_load(text).items():
+        conditions = tuple(Condition(**c) for c in body["conditions"])
+        names = [c.name for c in conditions]
+        if len(set(names)) != len(names):
+            raise ValueError(f"suite {name!r}: condition names must be unique, got {names}")
+        out[name] = Suite(name, " ".join(body.get("description", "").split()), conditions)
+    return out
+
+
+def get_suite(name: str) -> Suite:
+    """The suite ``name``, with a clear error listing the valid names."""
+    try:
+        return suites()[name]
+    except KeyError:
+        raise ValueError(f"unknown suite {name!r}; choose one of {sorted(suites())}") from None

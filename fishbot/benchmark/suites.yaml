@@ -1,0 +1,78 @@
+# Benchmark suites of fishbot-benchmark: the one home of their conditions and seeds.
+#
+# A condition is one scene family: a task (a track name, or a random track 'random:{seed},...' whose
+# {seed} becomes the trial's seed), a school size and a number of trials. Trial k of a condition
+# resets the env with seed `seed + k`; with `water` set, the water, fog and light are drawn per trial
+# from those ranges (start-pose jitter included), otherwise the scene keeps its default look.
+
+paper:
+  description: >-
+    The paper's Table 1 protocol: the noisy S-track, 3 fish x 15 gates x 10 trials = 450 gate
+    traversals per strategy, default water, fixed seeds.
+  conditions:
+    - name: noisy_s_curve
+      task: noisy_s_curve
+      n_fish: 3
+      trials: 10
+      seed: 0
+
+single:
+  description: >-
+    One fish on the paper's straight, S-curve and circle (3 laps) tracks (its section 3.2.1).
+  conditions:
+    - {name: straight, task: straight, n_fish: 1, trials: 3, seed: 100}
+    - {name: s_curve, task: s_curve, n_fish: 1, trials: 3, seed: 200}
+    - {name: circle, task: circle, n_fish: 1, trials: 3, seed: 300}
+
+# Held out: track seeds and water that no training recipe records (their track seeds are drawn from
+# 2**31 per scene; tests/benchmark checks none of these appears in a shipped recipe's plan).
+heldout:
+  description: >-
+    Random tracks and water conditions no training recipe contains: new track seeds, gentle and sharp
+    curvature, murky green water, clear bright water, dim light, small and large gates. One fish,
+    5 trials per condition, a new track per trial.
+  conditions:
+    - name: tracks_gentle
+      task: "random:{seed},n_gates=10,curvature=0.04,height_noise=0.6"
+      n_fish: 1
+      trials: 5
+      seed: 910000
+    - name: tracks_sharp
+      task: "random:{seed},n_gates=12,spacing=7.0,curvature=0.09,height_noise=0.8,yaw_noise=0.3"
+      n_fish: 1
+      trials: 5
+      seed: 920000
+    - name: murky_green
+      task: "random:{seed},n_gates=10"
+      n_fish: 1
+      trials: 5
+      seed: 930000
+      water: {water_rgb_low: [0.15, 0.35, 0.05], water_rgb_high: [0.3, 0.5, 0.15], fog_end: [8.0, 12.0], light: [0.2, 0.35]}
+    - name: clear_bright
+      task: "random:{seed},n_gates=10"
+      n_fish: 1
+      trials: 5
+      seed: 940000
+      water: {water_rgb_low: [0.1, 0.35, 0.45], water_rgb_high: [0.2, 0.5, 0.6], fog_end: [45.0, 60.0], light: [0.85, 1.0]}
+    - name: dim
+      task: "random:{seed},n_gates=10"
+      n_fish: 1
+      trials: 5
+      seed: 950000
+      water: {fog_end: [14.0, 30.0], light: [0.1, 0.15]}
+    - name: small_gates
+      task: "random:{seed},n_gates=10,gate_width=1.15,gate_height=0.85"
+      n_fish: 1
+      trials: 5
+      seed: 960000
+    - name: large_gates
+      task: "random:{seed},n_gates=10,gate_width=2.2,gate_height=1.6"
+      n_fish: 1
+      trials: 5
+      seed: 970000
+
+smoke:
+  description: A short straight track with 2 fish (2 trials) and a short random track (tests, quick checks).
+  conditions:
+    - {name: short, task: short, n_fish: 2, trials: 2, seed: 0}
+    - {name: short_random, task: "random:{seed},n_gates=3,spacing=6.0", n_fish: 1, trials: 1, seed: 990000}

@@ -1,0 +1,239 @@
+"""``fishbot-benchmark``: run a suite for checkpoints and the expert; write the table, JSON, plots, videos.
+
+Examples::
+
+    fishbot-benchmark --policy.path=policies/cmvae/v1 --policy.path=policies/bc_full/v1 --expert=true
+    fishbot-benchmark --suite=heldout --policy.path=outputs/train/cmvae/checkpoints/last/pretrained_model
+    fishbot-benchmark --suite=paper --motion_mode=dynamic --expert=true --shard=0/4   # one of 4 array jobs
+    fishbot-benchmark --suite=paper --expert=true --shard=1/4 ...; then --report_only=true
+
+Each finished trial is a file under ``<output_dir>/trials/``; a rerun of the same command resumes.
+Checkpoints are loaded and stepped as ``lerobot-eval`` does (LeRobot's factory, the checkpoint's own
+processors, ``preprocess_observation``) through :func:`fishbot.rollout.rollout`.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import draccus
+
+from fishbot.benchmark import report
+from fishbot.benchmark.runner import (
+    Strategy,
+    TrialRunner,
+    load_trial,
+    make_strategies,
+    parse_shard,
+    run_trials,
+    trial_keys,
+)
+from fishbot.benchmark.suites import Suite, get_suite
+from fishbot.envs.school import MOTION_MODES
+
+
+@dataclass
+class BenchmarkConfig:
+    """Benchmark checkpoints and the privileged expert on a suite of seeded trials."""
+
+    suite: str = "paper"
+    """Suite name (fishbot/benchmark/suites.yaml): paper, single, heldout, smoke."""
+    policy_paths: list[str] = field(default_factory=list)
+    """Checkpoint folders (``pretrained_model``); ``--policy.path=...`` may be given several times."""
+    labels: list[str] = field(default_factory=list)
+    """One label per checkpoint; default: the paper's name of its type (BC_unc, BC_con, BC_full, ...)."""
+    expert: bool = False
+    """Also run the privileged gate expert."""
+    motion_mode: str = "kinematic"
+    """``kinematic`` (paper's Eq. 1-5) or ``dynamic`` (MuJoCo rigid body + motion controller)."""
+    output_dir: str | None = None
+    """Run folder (trial files, table, JSON, plots, videos); default outputs/benchmark/<suite>-<mode>."""
+    shard: str = "0/1"
+    """``i/N``: run every N-th trial from the i-th (array jobs); the report is written once all are in."""
+    report_only: bool = False
+    """Write the report from the trial files already in output_dir (after sharded runs); run nothing."""
+    video: bool = True
+    """Write one mp4 per strategy (map + FPV of trial 0 of the suite's first condition)."""
+    fpv_width: int = 64
+    """FPV width (pixels); must match the checkpoints'."""
+    fpv_height: int = 64
+    """FPV height (pixels); must match the checkpoints'."""
+    device: str | None = "cpu"
+    """Inference device of the checkpoints (None: the one in their config)."""
+    torch_threads: int = 1
+    """Threads of torch's CPU inference: a 64x64 CNN gains little from more, and spinning threads
+    slow everything down while another process shares the cores."""
+    time_env: bool = True
+    """Time trial 0 of each condition against an env-only replay of its actions (printed, timing.json)."""
+    progress: bool = True
+    """Show a progress bar."""
+
+    def resolved_output_dir(self) -> Path:
+        """The run folder."""
+        return Path(self.output_dir or f"outputs/benchmark/{self.suite}-{self.motion_mode}")
+
+
+def gather_policy_paths(argv: list[str]) -> list[str]:
+    """Turn repeated ``--policy.path=X`` (as ``lerobot-eval`` spells it) into one ``--policy_paths``.
+
+    Args:
+        argv: command-line arguments.
+
+    Returns:
+        The arguments draccus parses.
+    """
+    paths, rest = [], []
+    it = iter(argv)
+    for arg in it:
+        if arg.startswith("--policy.path="):
+            paths.append(arg.split("=", 1)[1])
+        elif arg == "--policy.path":
+            paths.append(next(it, ""))
+        else:
+            rest.append(arg)
+    if paths:
+        rest.append("--policy_paths=[" + ",".join(json.dumps(p) for p in paths) + "]")
+    return rest
+
+
+@dataclass
+class Plan:
+    """A checked benchmark run: nothing is written before every input has been validated."""
+
+    cfg: BenchmarkConfig
+    suite: Suite
+    strategies: list[Strategy]
+    shard: tuple[int, int]
+    output_dir: Path
+
+
+def plan(cfg: BenchmarkConfig) -> Plan:
+    """Validate every input (suite, checkpoints, image size, shard, mode) before anything is written.
+
+    Args:
+        cfg: the configuration.
+
+    Returns:
+        The checked plan.
+    """
+    suite = get_suite(cfg.suite)
+    if cfg.motion_mode not in MOTION_MODES:
+        raise ValueError(f"--motion_mode must be one of {MOTION_MODES}, got {cfg.motion_mode!r}")
+    shard = parse_shard(cfg.shard)
+    strategies = make_strategies(cfg.policy_paths, cfg.labels, cfg.expert, cfg.fpv_width, cfg.fpv_height)
+    return Plan(cfg, suite, strategies, shard, cfg.resolved_output_dir())
+
+
+def collect(p: Plan) -> tuple[list[dict], int]:
+    """The trial records on disk for the plan's strategies, and how many of the suite's are missing."""
+    by_name = {s.name: s for s in p.strategies}
+    records, missing = [], 0
+    for key in trial_keys(p.suite, p.strategies):
+        record = load_trial(key.path(p.output_dir), by_name[key.strategy])
+        if record is None:
+            missing += 1
+        else:
+            records.append(record)
+    return records, missing
+
+
+def write_report(p: Plan, runner: TrialRunner | None) -> dict:
+    """Write table.md, results.json, timing.json, a plot per strategy and (with a runner) its video.
+
+    Args:
+        p: the plan (every trial must be on disk).
+        runner: re-runs trial 0 for the videos; None: no videos.
+
+    Returns:
+        The results.
+    """
+    records, missing = collect(p)
+    if missing:
+        raise ValueError(
+            f"{missing} of the suite's trials are not in {p.output_dir}/trials yet; "
+            "run the remaining shards (same arguments, other --shard) first"
+        )
+    strategies = [{k: v for k, v in asdict(s).items()} for s in p.strategies]
+    results = report.build_results(p.suite, strategies, records)
+    out = p.output_dir
+    report.write_results(out / "results.json", results)
+    table = report.format_table(results, p.suite)
+    (out / "table.md").write_text(table)
+    timing = [
+        r["timing"] | {"strategy": r["strategy"], "condition": r["condition"]} for r in records if r["timing"]
+    ]
+    (out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
+    for s in p.strategies:
+        report.plot_strategy(p.suite, s.name, records, out / f"trajectories_{_file(s.name)}.png")
+        if runner is not None:
+            first = next(
+                r
+                for r in records
+                if r["strategy"] == s.name
+                and r["condition"] == p.suite.conditions[0].name
+                and r["trial"] == 0
+            )
+            video = out / f"{_file(s.name)}.mp4"
+            if not video.is_file():
+                runner.video(first, p.suite.conditions[0], video)
+    print(table)
+    for line in report.format_timing(records):
+        print(line)
+    print(f"report: {out / 'table.md'}, {out / 'results.json'}, plots and videos in {out}")
+    return results
+
+
+def _file(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+
+
+def run(cfg: BenchmarkConfig) -> dict | None:
+    """Run the configured benchmark (or only its report); returns the results once complete.
+
+    Args:
+        cfg: the configuration.
+
+    Returns:
+        The results, or None while other shards are still missing.
+    """
+    p = plan(cfg)
+    import torch
+
+    torch.set_num_threads(cfg.torch_threads)
+    runner = TrialRunner(
+        motion_mode=cfg.motion_mode,
+        fpv_width=cfg.fpv_width,
+        fpv_height=cfg.fpv_height,
+        device=cfg.device,
+        time_env=cfg.time_env,
+    )
+    for s in p.strategies:
+        runner.load(s)  # a checkpoint that does not load fails here, before anything is written
+    if not cfg.report_only:
+        n = run_trials(p.suite, p.strategies, p.output_dir, runner, p.shard, progress=cfg.progress)
+        _, missing = collect(p)
+        if missing:
+            print(f"shard {cfg.shard}: ran {n} trials; {missing} trials of other shards are still missing")
+            return None
+    return write_report(p, runner if cfg.video else None)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point ``fishbot-benchmark``.
+
+    Args:
+        argv: command-line arguments (default: ``sys.argv[1:]``).
+    """
+    args = gather_policy_paths(sys.argv[1:] if argv is None else argv)
+    cfg = draccus.parse(BenchmarkConfig, args=args)
+    try:
+        run(cfg)
+    except ValueError as e:
+        sys.exit(f"fishbot-benchmark: {e}")
+
+
+if __name__ == "__main__":
+    main()

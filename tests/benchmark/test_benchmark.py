@@ -1,0 +1,159 @@
+"""fishbot-benchmark: suites, the CLI end to end at toy size, shards, resuming and bad input."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fishbot.benchmark.report import wilson_interval
+from fishbot.benchmark.suites import get_suite, suites
+from fishbot.cli.record import parse_args
+from fishbot.recipes import recipe_names
+from fishbot.recording.plan import make_plan
+
+BIN = Path(sys.executable).parent
+ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
+
+
+def bench(*args: str, check: bool = True) -> subprocess.CompletedProcess:
+    proc = subprocess.run(
+        [str(BIN / "fishbot-benchmark"), "--progress=false", *args],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=600,
+    )
+    assert (proc.returncode == 0) == check, proc.stderr[-3000:]
+    return proc
+
+
+@pytest.fixture(scope="module")
+def toy_checkpoint(tmp_path_factory):
+    from fishbot.policies.reference import save_toy_checkpoint
+
+    return save_toy_checkpoint(tmp_path_factory.mktemp("ckpt") / "pretrained_model", "bc_full")
+
+
+def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
+    assert {"paper", "single", "heldout", "smoke"} <= set(suites())
+    paper = get_suite("paper")
+    assert paper.conditions[0].task == "noisy_s_curve" and paper.conditions[0].n_fish == 3
+    assert sum(c.n_fish * c.trials for c in paper.conditions) * 15 == 450  # Table 1's traversals
+    recorded = set()
+    for name in recipe_names():
+        cfg = parse_args([f"--recipe={name}"])
+        recorded |= {(s.track.kind, s.track.seed) for s in make_plan(cfg)}
+    for c in get_suite("heldout").conditions:
+        for k in range(c.trials):
+            spec = c.track_spec(k)
+            assert spec.kind == "random" and (spec.kind, spec.seed) not in recorded
+
+
+def test_unknown_suite_names_the_valid_ones():
+    with pytest.raises(ValueError, match="unknown suite 'nope'; choose one of"):
+        get_suite("nope")
+
+
+def test_wilson_interval():
+    lo, hi = wilson_interval(445, 450)
+    assert lo < 445 / 450 < hi and lo > 0.97 and hi < 1.0
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == pytest.approx(1.0)
+    assert wilson_interval(8, 10) == pytest.approx((0.4902, 0.9433), abs=1e-4)  # the textbook example
+
+
+def test_two_strategies_write_table_json_plots_and_videos_with_the_envs_counts(toy_checkpoint, tmp_path):
+    out = tmp_path / "run"
+    proc = bench("--suite=smoke", f"--policy.path={toy_checkpoint}", "--expert=true", f"--output_dir={out}")
+    table = (out / "table.md").read_text()
+    assert "| BC_full | short |" in table and "| Expert | short |" in table
+    for name in ("BC_full", "Expert"):
+        assert (out / f"trajectories_{name}.png").stat().st_size > 10_000
+        assert (out / f"{name}.mp4").stat().st_size > 1_000
+    assert "policy-driven" in proc.stdout and "env only" in proc.stdout
+    results = json.loads((out / "results.json").read_text())
+    assert [s["name"] for s in results["strategies"]] == ["BC_full", "Expert"]
+    assert len(results["trials"]) == 2 * 3
+    expert = results["summary"]["Expert"]["all"]
+    assert expert["gates_passed"] == expert["gates_total"] == 2 * 2 * 3 + 3
+
+    # The counts are the env's own: the same trial run here by hand gives the same info.
+    from fishbot.benchmark.trial import fish_results
+    from fishbot.envs.configs import FishbotEnv
+    from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
+    from fishbot.rollout import PolicyActor, rollout
+
+    cond = get_suite("smoke").conditions[0]
+    env = FishSchoolVectorEnv(**cond.trial_env_kwargs(1), observe_fpv=True)
+    actor = PolicyActor.from_pretrained(toy_checkpoint, FishbotEnv(), device="cpu")
+    episode = rollout(env, actor, seed=cond.trial_seed(1))
+    env.close()
+    trial = next(t for t in results["trials"] if t["strategy"] == "BC_full" and t["trial"] == 1)
+    info = episode.final_info
+    assert [f["gates_passed"] for f in trial["fish"]] == info["gates_passed"].tolist()
+    assert [f["collisions"] for f in trial["fish"]] == info["collisions"].tolist()
+    assert [f["termination"] for f in trial["fish"]] == list(info["termination"])
+    assert trial["fish"] == [vars(f) for f in fish_results(episode, env.school.control_dt)]
+
+
+def test_two_shards_give_the_same_results_as_one_run_and_resume(tmp_path):
+    one, sharded = tmp_path / "one", tmp_path / "sharded"
+    bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={one}")
+    proc = bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}", "--shard=0/2")
+    assert "still missing" in proc.stdout and not (sharded / "results.json").exists()
+    first = sorted(sharded.rglob("trial-*.json"))
+    stamps = [p.stat().st_mtime_ns for p in first]
+    bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}", "--shard=1/2")
+    assert (one / "results.json").read_bytes() == (sharded / "results.json").read_bytes()
+    assert (one / "table.md").read_text() == (sharded / "table.md").read_text()
+    # A rerun resumes: the finished trials are not run again.
+    bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}")
+    assert [p.stat().st_mtime_ns for p in first] == stamps
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--suite=nope", "--expert=true"], "unknown suite 'nope'"),
+        (["--policy.path={tmp}"], "is not a LeRobot checkpoint folder (no config.json)"),
+        (["--policy.path={ckpt}", "--fpv_width=32", "--fpv_height=32"], "was trained on 64x64 FPV images"),
+        (["--expert=true", "--shard=2/2"], "--shard must be i/N"),
+        ([], "nothing to benchmark"),
+    ],
+)
+def test_bad_input_one_sentence_nothing_written(toy_checkpoint, tmp_path, args, message):
+    from fishbot.cli.benchmark import main
+
+    out = tmp_path / "out"
+    args = [a.format(tmp=tmp_path, ckpt=toy_checkpoint) for a in args]
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--suite=smoke", *args, f"--output_dir={out}", "--progress=false"])
+    text = str(exit_info.value.code)
+    assert text.startswith("fishbot-benchmark: ") and message in text and "\n" not in text
+    assert not out.exists()
+
+
+def test_a_corrupt_checkpoint_is_refused_before_anything_is_written(toy_checkpoint, tmp_path):
+    import shutil
+
+    bad = tmp_path / "bad"
+    shutil.copytree(toy_checkpoint, bad)
+    weights = bad / "model.safetensors"
+    data = bytearray(weights.read_bytes())
+    data[:8] = b"\xff" * 8  # the safetensors header length
+    weights.write_bytes(bytes(data))
+    out = tmp_path / "out"
+    proc = bench("--suite=smoke", f"--policy.path={bad}", f"--output_dir={out}", check=False)
+    assert "does not load as a LeRobot policy" in proc.stderr and not out.exists()
+
+
+def test_random_trial_tracks_differ_and_are_deterministic():
+    cond = get_suite("heldout").conditions[0]
+    a, b = cond.track_spec(0), cond.track_spec(1)
+    assert a != b and a == cond.track_spec(0)
+    from fishbot.tracks import build_track
+
+    np.testing.assert_array_equal(build_track(a).gate_pos, build_track(cond.track_spec(0)).gate_pos)

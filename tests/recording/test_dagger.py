@@ -1,0 +1,105 @@
+"""DAgger collection: fishbot-record with a checkpoint driving stores the expert's command for the states
+the learner visits."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fishbot import schema
+from fishbot.cli.record import parse_args
+from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
+from fishbot.expert.gate_expert import GateExpert
+from fishbot.recording.plan import make_plan
+from fishbot.recording.recorder import record
+from fishbot.rollout import ExpertActor, PolicyActor, rollout
+
+
+@pytest.fixture(scope="module")
+def toy_checkpoint(tmp_path_factory):
+    from fishbot.policies.reference import save_toy_checkpoint
+
+    return save_toy_checkpoint(tmp_path_factory.mktemp("ckpt") / "pretrained_model", "bc_full")
+
+
+def dagger_args(root, ckpt, beta="1.0"):
+    return [
+        "--recipe=fishbot_smoke",
+        "--tracks=[short]",
+        "--random_tracks.scenes=0",
+        "--n_fish=2",
+        "--max_steps=40",
+        "--workers=1",
+        f"--policy_path={ckpt}",
+        f"--dagger_beta={beta}",
+        f"--root={root}",
+    ]
+
+
+def scene_env(config, scene):
+    return FishSchoolVectorEnv(
+        n_fish=config.n_fish,
+        task=scene.track,
+        motion_mode=config.motion_mode,
+        observe_gate_pose=True,
+        randomize=config.randomization.enable,
+        randomization=config.randomization.ranges,
+        max_episode_steps=config.max_steps,
+    )
+
+
+def test_a_dagger_round_stores_the_experts_command_on_the_learners_states(toy_checkpoint, tmp_path):
+    config = parse_args(dagger_args(tmp_path / "ds", toy_checkpoint))
+    record(config)
+    root = tmp_path / "ds"
+    data = pd.concat(pd.read_parquet(p) for p in sorted((root / "data").rglob("*.parquet")))
+    meta = json.loads((root / "meta" / "fishbot.json").read_text())
+    assert [e["policy_drove"] for e in meta["episodes"]] == [True, True]
+
+    # The same scene driven by the checkpoint alone (beta = 1), here by hand, and the expert's own
+    # clean command computed on every state it visits.
+    scene = make_plan(config)[0]
+    env = scene_env(config, scene)
+    from fishbot.envs.configs import FishbotEnv
+
+    policy = PolicyActor.from_pretrained(toy_checkpoint, FishbotEnv(), device="cpu")
+    episode = rollout(env, policy, seed=scene.seed, keep=("infos",))
+    expert = GateExpert.for_env(env)
+    expert.reset()
+    clean = np.stack([expert.act(i["fish_pose"], i["target_gate"]) for i in episode.infos[:-1]])
+    env.close()
+    for fish in range(config.n_fish):
+        rows = data[data["episode_index"] == fish]
+        stored = np.stack(rows[schema.KEY_ACTION].to_numpy())
+        steps = len(stored)
+        assert steps == episode.done_step[fish] and steps > 5
+        np.testing.assert_allclose(stored, clean[:steps, fish], atol=1e-6)
+        # The learner, not the expert, chose where the fish went.
+        assert np.abs(episode.actions[:steps, fish] - clean[:steps, fish]).max() > 0.05
+        assert (np.stack(rows[schema.KEY_GATE_POSE_VALID].to_numpy()) == 1.0).all()
+        poses = np.stack(rows[schema.KEY_GATE_POSE].to_numpy())
+        assert np.isfinite(poses).all() and (poses[:, 0] > 0).all()  # a distance to the next gate
+
+
+def test_beta_zero_is_the_expert_recording(toy_checkpoint, tmp_path):
+    config = parse_args(dagger_args(tmp_path / "ds", toy_checkpoint, beta="0.0"))
+    record(config)
+    data = pd.concat(pd.read_parquet(p) for p in sorted((tmp_path / "ds" / "data").rglob("*.parquet")))
+    scene = make_plan(config)[0]
+    env = scene_env(config, scene)
+    actor = ExpertActor.for_env(
+        env, noise_std=config.dart_noise, rng=np.random.default_rng(scene.expert_seed)
+    )
+    episode = rollout(env, actor, seed=scene.seed)
+    env.close()
+    stored = np.stack(data[data["episode_index"] == 0][schema.KEY_ACTION].to_numpy())
+    np.testing.assert_array_equal(stored, episode.labels[: len(stored), 0])
+
+
+def test_a_dagger_policy_path_that_is_no_checkpoint_fails_before_recording(tmp_path):
+    config = parse_args(dagger_args(tmp_path / "ds", tmp_path))
+    with pytest.raises(ValueError, match="is not a LeRobot checkpoint folder"):
+        config.validate()
+    with pytest.raises(ValueError, match="dagger_beta must be in"):
+        parse_args(dagger_args(tmp_path / "ds2", tmp_path, beta="1.5")).validate()
