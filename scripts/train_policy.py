@@ -24,6 +24,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from lerobot.configs import PreTrainedConfig
@@ -53,9 +54,11 @@ def lerobot_train(args: list[str]) -> None:
     """
     exe = str(Path(sys.executable).with_name("lerobot-train"))
     print("+ lerobot-train " + " ".join(args), flush=True)
+    t0 = time.perf_counter()
     subprocess.run(
         [exe, *args], check=True, env={**os.environ, "HF_HUB_OFFLINE": os.environ.get("HF_HUB_OFFLINE", "1")}
     )
+    print(f"= lerobot-train finished in {time.perf_counter() - t0:.0f} s wall time", flush=True)
 
 
 def finished(out: Path, steps: int) -> bool:

@@ -43,9 +43,12 @@ def test_readme_quick_start_runs(tmp_path):
 def test_measured_tables_name_a_command_of_this_repo(page):
     text = page.read_text()
     assert text.count("<!-- generated-by:") == len(GENERATED.findall(text)), "an unclosed generated block"
+    console = set(re.findall(r"^(fishbot-[\w-]+) = ", (REPO / "pyproject.toml").read_text(), re.M))
     for command, body in GENERATED.findall(text):
         script = re.search(r"(scripts/\S+\.py)", command)
-        assert script and (REPO / script.group(1)).is_file(), f"{page.name}: {command!r} is not a repo script"
+        tool = re.match(r"(fishbot-[\w-]+)", command)
+        named = (script and (REPO / script.group(1)).is_file()) or (tool and tool.group(1) in console)
+        assert named, f"{page.name}: {command!r} is neither a repo script nor a fishbot console script"
         assert "|" in body or "```" in body, f"{page.name}: empty block for {command!r}"
 
 

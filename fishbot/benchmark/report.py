@@ -169,8 +169,9 @@ def format_timing(records: list[dict[str, Any]]) -> list[str]:
     for r in records:
         t = r.get("timing")
         if t:
+            fish = t.get("fish", r["n_fish"])
             out.append(
-                f"{r['strategy']:>10} {r['condition']:<16} {r['n_fish']} fish: policy-driven "
+                f"{r['strategy']:>10} {r['condition']:<16} {fish:>2} fish: policy-driven "
                 f"{t['policy_steps_per_s']:7.1f} steps/s, env only {t['env_only_steps_per_s']:7.1f} "
                 f"steps/s, ratio {t['ratio']:.2f}"
             )

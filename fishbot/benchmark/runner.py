@@ -10,24 +10,25 @@ through :func:`fishbot.rollout.rollout` by a :class:`~fishbot.rollout.PolicyActo
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import time
-from collections.abc import Iterator
 from contextlib import closing
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 import fishbot.policies  # noqa: F401  (registers the policy types LeRobot loads)
 from fishbot import schema, viz
+from fishbot.benchmark.batch import SchoolBatch
 from fishbot.benchmark.suites import Condition, Suite
 from fishbot.benchmark.trial import EpisodeRecorder, fish_results
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.rollout import Actor, ExpertActor, PolicyActor, rollout
+from fishbot.policies.checkpoint import checkpoint_fingerprint, checkpoint_kind
+from fishbot.rollout import Actor, Command, ExpertActor, PolicyActor, rollout
 
 EXPERT = "expert"
 """Strategy name of the privileged gate expert."""
@@ -68,40 +69,6 @@ class Strategy:
         return self.path is not None
 
 
-def checkpoint_kind(path: Path) -> tuple[str, dict[str, Any]]:
-    """The policy kind of a checkpoint folder and its parsed ``config.json``.
-
-    Args:
-        path: a LeRobot ``pretrained_model`` folder.
-
-    Returns:
-        ``(kind, config)``; kind is the policy type, ``bc_con`` for a constrained ``cmvae``.
-    """
-    config_file = path / "config.json"
-    if not path.is_dir() or not config_file.is_file():
-        raise ValueError(
-            f"{path} is not a LeRobot checkpoint folder (no config.json); pass a pretrained_model folder, "
-            "e.g. outputs/train/cmvae/checkpoints/last/pretrained_model"
-        )
-    if not (path / "model.safetensors").is_file():
-        raise ValueError(f"{path} has no model.safetensors; pass a complete pretrained_model folder")
-    try:
-        config = json.loads(config_file.read_text())
-        kind = str(config["type"])
-    except (json.JSONDecodeError, KeyError) as e:
-        raise ValueError(f"{config_file} is not a LeRobot policy config ({e})") from None
-    if kind == "cmvae" and config.get("constrained"):
-        kind = "bc_con"
-    return kind, config
-
-
-def _fingerprint(path: Path) -> str:
-    h = hashlib.sha256()
-    for name in ("config.json", "model.safetensors"):
-        h.update((path / name).read_bytes())
-    return h.hexdigest()
-
-
 def make_strategies(
     paths: list[str], labels: list[str], expert: bool, fpv_width: int, fpv_height: int
 ) -> list[Strategy]:
@@ -133,7 +100,7 @@ def make_strategies(
                 f"{fpv_width}x{fpv_height}; pass --fpv_width={w} --fpv_height={h}"
             )
         name = labels[i] if labels else DISPLAY_NAMES.get(kind, kind)
-        out.append(Strategy(name, kind, str(path), _fingerprint(path)))
+        out.append(Strategy(name, kind, str(path), checkpoint_fingerprint(path)))
     if expert:
         out.append(Strategy(DISPLAY_NAMES[EXPERT], EXPERT, None, EXPERT))
     if not labels:  # number repeated kinds: BC_unc, BC_unc#2
@@ -191,22 +158,63 @@ def parse_shard(shard: str) -> tuple[int, int]:
     return i, n
 
 
-def trial_keys(suite: Suite, strategies: list[Strategy], shard: tuple[int, int] = (0, 1)) -> list[TrialKey]:
-    """The run's trials in their fixed order, the shard's share only.
+def trial_keys(suite: Suite, strategies: list[Strategy]) -> list[TrialKey]:
+    """Every trial of a run, in its fixed order (strategy, condition, trial).
 
     Args:
         suite: the suite.
         strategies: the strategies.
-        shard: ``(i, N)``: keep every N-th trial starting at i.
 
     Returns:
-        The trials of this shard.
+        The trials.
     """
-    keys = [
+    return [
         TrialKey(s.name, c.name, k) for s in strategies for c in suite.conditions for k in range(c.trials)
     ]
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Trials of one strategy and condition that run together, their schools stepped in lockstep."""
+
+    strategy: str
+    """Strategy name."""
+    condition: str
+    """Condition name."""
+    trials: tuple[int, ...]
+    """Trial numbers."""
+
+    def members(self) -> list[TrialKey]:
+        """The chunk's trials."""
+        return [TrialKey(self.strategy, self.condition, k) for k in self.trials]
+
+
+def trial_chunks(
+    suite: Suite, strategies: list[Strategy], batch_trials: int, shard: tuple[int, int] = (0, 1)
+) -> list[Chunk]:
+    """The run's chunks in their fixed order, this shard's share only.
+
+    A checkpoint's trials run ``batch_trials`` at a time (one policy call per step for all their
+    fish); the expert's run one at a time. The chunks do not depend on the shard, so a trial's
+    result is the same whichever shard runs it.
+
+    Args:
+        suite: the suite.
+        strategies: the strategies.
+        batch_trials: trials per chunk for a checkpoint (>= 1).
+        shard: ``(i, N)``: keep every N-th chunk starting at i.
+
+    Returns:
+        The chunks of this shard.
+    """
+    chunks = []
+    for s in strategies:
+        size = batch_trials if s.needs_pixels else 1
+        for c in suite.conditions:
+            for first in range(0, c.trials, size):
+                chunks.append(Chunk(s.name, c.name, tuple(range(first, min(first + size, c.trials)))))
     i, n = shard
-    return keys[i::n]
+    return chunks[i::n]
 
 
 def _atomic_write(path: Path, data: dict[str, Any]) -> None:
@@ -321,115 +329,151 @@ class TrialRunner:
             self._actors[strategy.name] = actor
         return self._actors[strategy.name]
 
-    def run(self, strategy: Strategy, condition: Condition, trial: int) -> dict[str, Any]:
-        """Run one trial and return its record (per-fish results, paths, timing).
+    def run(self, strategy: Strategy, condition: Condition, trials: tuple[int, ...]) -> list[dict[str, Any]]:
+        """Run the trials of one chunk together and return one record per trial.
 
         Args:
             strategy: who drives.
             condition: the scene family.
-            trial: the trial number.
+            trials: the trial numbers (their schools step in lockstep).
 
         Returns:
-            The record written to the trial file.
+            The records (per-fish results, paths, the actions of trial 0, timing on trial 0's chunk).
         """
-        seed = condition.trial_seed(trial)
-        with closing(self.env(condition, trial, pixels=strategy.needs_pixels)) as env:
-            actor = self.actor(strategy, env)
-            max_steps = int(env._max_episode_steps)
-            rec = EpisodeRecorder(env, max_steps, "map", None)
+        schools = [self.env(condition, k, pixels=strategy.needs_pixels) for k in trials]
+        seeds = [condition.trial_seed(k) for k in trials]
+        env: gym.vector.VectorEnv = schools[0] if len(schools) == 1 else SchoolBatch(schools, seeds)
+        with closing(env):
+            actor = self.actor(strategy, schools[0])
+            limit = max(int(s._max_episode_steps) for s in schools)
+            rec = EpisodeRecorder(env, limit, "overview", None)  # type: ignore[arg-type]
             t0 = time.perf_counter()
-            episode = rollout(env, actor, seed=seed, on_reset=rec.on_reset, on_step=rec.on_step)
+            episode = rollout(
+                env, actor, seed=seeds[0], max_steps=limit, on_reset=rec.on_reset, on_step=rec.on_step
+            )
             wall = time.perf_counter() - t0
-            fish = fish_results(episode, env.school.control_dt)
+            fish = fish_results(episode, schools[0].school.control_dt)
             timing = None
-            if self.time_env and trial == 0:
-                env_wall = replay(env, episode.actions, seed=seed, options=actor.reset_options)
-                steps = len(episode)
+            if self.time_env and trials[0] == 0:
+                t0 = time.perf_counter()
+                rollout(
+                    env,
+                    ReplayActor(episode.actions, actor.reset_options),
+                    seed=seeds[0],
+                    max_steps=len(episode),
+                )
+                env_wall = time.perf_counter() - t0
                 timing = {
-                    "steps": steps,
-                    "policy_steps_per_s": round(steps / wall, 1),
-                    "env_only_steps_per_s": round(steps / env_wall, 1),
+                    "steps": len(episode),
+                    "fish": env.num_envs,
+                    "policy_steps_per_s": round(len(episode) / wall, 1),
+                    "env_only_steps_per_s": round(len(episode) / env_wall, 1),
                     "ratio": round(env_wall / wall, 3),
                 }
-            paths = [
-                np.round(rec.trajectory(i)[::TRAJECTORY_STRIDE], 3).tolist() for i in range(env.num_envs)
-            ]
-            return {
-                "strategy": strategy.name,
-                "kind": strategy.kind,
-                "path": strategy.path,
-                "fingerprint": strategy.fingerprint,
-                "condition": condition.name,
-                "trial": trial,
-                "seed": seed,
-                "task": env.school.track.spec.name,
-                "motion_mode": self.motion_mode,
-                "n_fish": env.num_envs,
-                "steps": len(episode),
-                "control_dt": env.school.control_dt,
-                "fish": [asdict(f) for f in fish],
-                "timing": timing,
-                "trajectories": paths,
-            }
+        records = []
+        offsets = np.cumsum([0, *(s.num_envs for s in schools)])
+        for j, (k, school) in enumerate(zip(trials, schools, strict=True)):
+            rows = range(int(offsets[j]), int(offsets[j + 1]))
+            steps = int(max(episode.done_step[i] for i in rows))
+            records.append(
+                {
+                    "strategy": strategy.name,
+                    "kind": strategy.kind,
+                    "path": strategy.path,
+                    "fingerprint": strategy.fingerprint,
+                    "condition": condition.name,
+                    "trial": k,
+                    "seed": seeds[j],
+                    "task": school.school.track.spec.name,
+                    "motion_mode": self.motion_mode,
+                    "n_fish": school.num_envs,
+                    "batch_trials": len(trials),
+                    "steps": steps,
+                    "control_dt": school.school.control_dt,
+                    "fish": [asdict(fish[i]) for i in rows],
+                    "timing": timing if j == 0 else None,
+                    "trajectories": [
+                        np.round(rec.trajectory(i)[::TRAJECTORY_STRIDE], 3).tolist() for i in rows
+                    ],
+                    "actions": episode.actions[:steps, rows.start : rows.stop] if k == 0 else None,
+                }
+            )
+        return records
 
-    def video(self, record: dict[str, Any], condition: Condition, path: Path) -> Path:
-        """Re-run a finished trial's actions (the env is deterministic) and write its map + FPV video.
+    def video(self, record: dict[str, Any], actions: np.ndarray, condition: Condition, path: Path) -> Path:
+        """Replay a finished trial's actions (the env is deterministic) into its map + FPV video.
 
         Args:
-            record: the trial's record (its seed; actions are recomputed by the strategy's actor).
+            record: the trial's record.
+            actions: (T, N, 4) the actions it applied.
             condition: its condition.
             path: the mp4 to write.
 
         Returns:
             The path written.
         """
-        strategy_path = record["path"]
-        strategy = Strategy(record["strategy"], record["kind"], strategy_path, record["fingerprint"])
         with (
             closing(self.env(condition, record["trial"], pixels=True)) as env,
             viz.VideoWriter(path, float(env.metadata["render_fps"])) as writer,
         ):
-            actor = self.actor(strategy, env)
-            rec = EpisodeRecorder(env, int(env._max_episode_steps), "map", writer)
-            rollout(env, actor, seed=record["seed"], on_reset=rec.on_reset, on_step=rec.on_step)
+            rec = EpisodeRecorder(env, len(actions), "map", writer)
+            rollout(
+                env,
+                ReplayActor(actions),
+                seed=record["seed"],
+                max_steps=len(actions),
+                on_reset=rec.on_reset,
+                on_step=rec.on_step,
+            )
         return path
 
 
-def replay(env: FishSchoolVectorEnv, actions: np.ndarray, *, seed: int, options: dict | None) -> float:
-    """Step ``env`` through ``actions`` from the same reset, with no actor: the env-only time (s).
+class ReplayActor:
+    """Applies recorded actions, step by step: env-only timing and videos of finished trials.
 
     Args:
-        env: the env (its observations are rendered as in the timed run).
-        actions: (T, N, 4) actions of the timed run.
-        seed: its reset seed.
-        options: its reset options.
-
-    Returns:
-        Wall time of the T steps.
+        actions: (T, N, 4) the actions.
+        reset_options: the reset options of the run it replays.
     """
-    env.reset(seed=seed, options=options)
-    t0 = time.perf_counter()
-    for action in actions:
-        env.step(action)
-    return time.perf_counter() - t0
+
+    name = "replay"
+
+    def __init__(self, actions: np.ndarray, reset_options: dict[str, Any] | None = None):
+        self.actions = np.asarray(actions, dtype=np.float32)
+        self.reset_options = reset_options
+        self._t = 0
+
+    def reset(self, env: gym.vector.VectorEnv) -> None:
+        """Start from the first action.
+
+        Args:
+            env: unused.
+        """
+        self._t = 0
+
+    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> Command:
+        """The next recorded action.
+
+        Args:
+            obs: unused.
+            info: unused.
+
+        Returns:
+            The action (no label).
+        """
+        action = self.actions[min(self._t, len(self.actions) - 1)]
+        self._t += 1
+        return Command(action, None)
 
 
-def iter_pending(
-    keys: list[TrialKey], output_dir: Path, strategies: dict[str, Strategy]
-) -> Iterator[TrialKey]:
-    """The keys whose trial file is missing (a resumed run skips the rest).
+def actions_path(key: TrialKey, output_dir: Path) -> Path:
+    """Where trial 0's applied actions are kept (for its video)."""
+    return key.path(output_dir).with_suffix(".actions.npy")
 
-    Args:
-        keys: this shard's trials.
-        output_dir: the run's folder.
-        strategies: strategies by name.
 
-    Yields:
-        The trials still to run.
-    """
-    for key in keys:
-        if load_trial(key.path(output_dir), strategies[key.strategy]) is None:
-            yield key
+def chunk_pending(chunk: Chunk, output_dir: Path, strategy: Strategy) -> bool:
+    """Whether any trial of ``chunk`` has no file yet (a resumed run reruns the whole chunk)."""
+    return any(load_trial(key.path(output_dir), strategy) is None for key in chunk.members())
 
 
 def run_trials(
@@ -438,9 +482,10 @@ def run_trials(
     output_dir: Path,
     runner: TrialRunner,
     shard: tuple[int, int] = (0, 1),
+    batch_trials: int = 10,
     progress: bool = True,
 ) -> int:
-    """Run this shard's missing trials, writing one file each; returns how many ran.
+    """Run this shard's unfinished chunks, writing one file per trial; returns how many trials ran.
 
     Args:
         suite: the suite.
@@ -448,6 +493,7 @@ def run_trials(
         output_dir: the run's folder.
         runner: the trial runner.
         shard: ``(i, N)``.
+        batch_trials: trials per chunk for a checkpoint.
         progress: show a tqdm bar.
 
     Returns:
@@ -457,13 +503,20 @@ def run_trials(
 
     by_name = {s.name: s for s in strategies}
     conditions = {c.name: c for c in suite.conditions}
-    pending = list(iter_pending(trial_keys(suite, strategies, shard), output_dir, by_name))
-    with tqdm(total=len(pending), desc=suite.name, unit="trial", disable=not progress) as bar:
-        for key in pending:
-            record = runner.run(by_name[key.strategy], conditions[key.condition], key.trial)
-            _atomic_write(key.path(output_dir), record)
-            passed = sum(f["gates_passed"] for f in record["fish"])
-            total = sum(f["n_gates"] for f in record["fish"])
-            bar.set_postfix_str(f"{key.strategy} {key.condition}#{key.trial}: {passed}/{total}")
-            bar.update(1)
-    return len(pending)
+    chunks = trial_chunks(suite, strategies, batch_trials, shard)
+    pending = [c for c in chunks if chunk_pending(c, output_dir, by_name[c.strategy])]
+    total = sum(len(c.trials) for c in pending)
+    with tqdm(total=total, desc=suite.name, unit="trial", disable=not progress) as bar:
+        for chunk in pending:
+            records = runner.run(by_name[chunk.strategy], conditions[chunk.condition], chunk.trials)
+            for key, record in zip(chunk.members(), records, strict=True):
+                actions = record.pop("actions")
+                if actions is not None:
+                    actions_path(key, output_dir).parent.mkdir(parents=True, exist_ok=True)
+                    np.save(actions_path(key, output_dir), actions)
+                _atomic_write(key.path(output_dir), record)
+            passed = sum(f["gates_passed"] for r in records for f in r["fish"])
+            gates = sum(f["n_gates"] for r in records for f in r["fish"])
+            bar.set_postfix_str(f"{chunk.strategy} {chunk.condition}: {passed}/{gates}")
+            bar.update(len(records))
+    return total

@@ -20,11 +20,14 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import draccus
+import numpy as np
 
 from fishbot.benchmark import report
 from fishbot.benchmark.runner import (
     Strategy,
+    TrialKey,
     TrialRunner,
+    actions_path,
     load_trial,
     make_strategies,
     parse_shard,
@@ -55,6 +58,9 @@ class BenchmarkConfig:
     """``i/N``: run every N-th trial from the i-th (array jobs); the report is written once all are in."""
     report_only: bool = False
     """Write the report from the trial files already in output_dir (after sharded runs); run nothing."""
+    batch_trials: int = 10
+    """A checkpoint's trials of one condition run this many at a time, their schools stepped in lockstep
+    so that one policy call serves all their fish (results are fixed for a given value; shards agree)."""
     video: bool = True
     """Write one mp4 per strategy (map + FPV of trial 0 of the suite's first condition)."""
     fpv_width: int = 64
@@ -123,6 +129,8 @@ def plan(cfg: BenchmarkConfig) -> Plan:
     if cfg.motion_mode not in MOTION_MODES:
         raise ValueError(f"--motion_mode must be one of {MOTION_MODES}, got {cfg.motion_mode!r}")
     shard = parse_shard(cfg.shard)
+    if cfg.batch_trials < 1:
+        raise ValueError(f"--batch_trials must be >= 1, got {cfg.batch_trials}")
     strategies = make_strategies(cfg.policy_paths, cfg.labels, cfg.expert, cfg.fpv_width, cfg.fpv_height)
     return Plan(cfg, suite, strategies, shard, cfg.resolved_output_dir())
 
@@ -166,19 +174,15 @@ def write_report(p: Plan, runner: TrialRunner | None) -> dict:
         r["timing"] | {"strategy": r["strategy"], "condition": r["condition"]} for r in records if r["timing"]
     ]
     (out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
+    first_condition = p.suite.conditions[0]
     for s in p.strategies:
         report.plot_strategy(p.suite, s.name, records, out / f"trajectories_{_file(s.name)}.png")
-        if runner is not None:
-            first = next(
-                r
-                for r in records
-                if r["strategy"] == s.name
-                and r["condition"] == p.suite.conditions[0].name
-                and r["trial"] == 0
-            )
-            video = out / f"{_file(s.name)}.mp4"
-            if not video.is_file():
-                runner.video(first, p.suite.conditions[0], video)
+        video = out / f"{_file(s.name)}.mp4"
+        if runner is not None and not video.is_file():
+            key = TrialKey(s.name, first_condition.name, 0)
+            first = load_trial(key.path(out), s)
+            assert first is not None  # collect() found every trial
+            runner.video(first, np.load(actions_path(key, out)), first_condition, video)
     print(table)
     for line in report.format_timing(records):
         print(line)
@@ -213,7 +217,9 @@ def run(cfg: BenchmarkConfig) -> dict | None:
     for s in p.strategies:
         runner.load(s)  # a checkpoint that does not load fails here, before anything is written
     if not cfg.report_only:
-        n = run_trials(p.suite, p.strategies, p.output_dir, runner, p.shard, progress=cfg.progress)
+        n = run_trials(
+            p.suite, p.strategies, p.output_dir, runner, p.shard, cfg.batch_trials, progress=cfg.progress
+        )
         _, missing = collect(p)
         if missing:
             print(f"shard {cfg.shard}: ran {n} trials; {missing} trials of other shards are still missing")

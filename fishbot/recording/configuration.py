@@ -149,7 +149,7 @@ class RecordConfig:
         if not 0.0 <= self.dagger_beta <= 1.0:
             raise ValueError(f"--dagger_beta must be in [0, 1], got {self.dagger_beta!r}")
         if self.policy_path is not None:
-            from fishbot.benchmark.runner import checkpoint_kind
+            from fishbot.policies.checkpoint import checkpoint_kind
 
             checkpoint_kind(Path(self.policy_path))  # a clear error now, not in a worker
         if self.max_steps is not None and self.max_steps < 1:

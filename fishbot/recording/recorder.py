@@ -34,6 +34,7 @@ from fishbot import __version__, schema
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.expert.gate_expert import EXPERT_VERSION
 from fishbot.logs import quiet_third_party_logs
+from fishbot.policies.checkpoint import checkpoint_fingerprint
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.lerobot_speedups import fast_episode_writes
 from fishbot.recording.plan import Scene, make_plan
@@ -72,18 +73,11 @@ def scene_identity(scene: Scene, config: RecordConfig | None = None) -> dict:
         "labelled": scene.labelled,
     }
     if config is not None and config.policy_path is not None:
-        identity["dagger"] = {"policy": policy_fingerprint(config.policy_path), "beta": config.dagger_beta}
+        identity["dagger"] = {
+            "policy": checkpoint_fingerprint(config.policy_path),
+            "beta": config.dagger_beta,
+        }
     return identity
-
-
-def policy_fingerprint(path: str) -> str:
-    """sha256 of a checkpoint's config and weights (a DAgger scene records which policy drove it)."""
-    import hashlib
-
-    h = hashlib.sha256()
-    for name in ("config.json", "model.safetensors"):
-        h.update((Path(path) / name).read_bytes())
-    return h.hexdigest()
 
 
 _POLICIES: dict[str, Any] = {}

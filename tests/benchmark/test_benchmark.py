@@ -67,7 +67,13 @@ def test_wilson_interval():
 
 def test_two_strategies_write_table_json_plots_and_videos_with_the_envs_counts(toy_checkpoint, tmp_path):
     out = tmp_path / "run"
-    proc = bench("--suite=smoke", f"--policy.path={toy_checkpoint}", "--expert=true", f"--output_dir={out}")
+    proc = bench(
+        "--suite=smoke",
+        f"--policy.path={toy_checkpoint}",
+        "--expert=true",
+        f"--output_dir={out}",
+        "--batch_trials=1",
+    )
     table = (out / "table.md").read_text()
     assert "| BC_full | short |" in table and "| Expert | short |" in table
     for name in ("BC_full", "Expert"):
@@ -157,3 +163,34 @@ def test_random_trial_tracks_differ_and_are_deterministic():
     from fishbot.tracks import build_track
 
     np.testing.assert_array_equal(build_track(a).gate_pos, build_track(cond.track_spec(0)).gate_pos)
+
+
+def test_a_school_batch_steps_each_school_as_it_would_alone():
+    from fishbot.benchmark.batch import SchoolBatch
+    from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
+    from fishbot.rollout import ExpertActor, rollout
+
+    def school():
+        return FishSchoolVectorEnv(n_fish=2, task="short", observe_fpv=True, randomize=True)
+
+    alone = [rollout(e, ExpertActor.for_env(e), seed=s) for e, s in ((school(), 3), (school(), 4))]
+    batch = SchoolBatch([school(), school()], seeds=[3, 4])
+    # One expert for both: the schools share the track and lanes, so the expert's rows are independent.
+    episode = rollout(batch, ExpertActor(_two_school_expert(batch)), seed=None)
+    assert batch.num_envs == 4 and batch.call("task") == ("short",) * 4
+    for k, ep in enumerate(alone):
+        rows = batch.fish(k)
+        np.testing.assert_array_equal(episode.final_info["gates_passed"][rows], ep.final_info["gates_passed"])
+        np.testing.assert_array_equal(episode.final_info["fish_pose"][rows], ep.final_info["fish_pose"])
+        np.testing.assert_array_equal(episode.actions[: len(ep), rows], ep.actions)
+    batch.close()
+
+
+def _two_school_expert(batch):
+    """The gate expert of a 4-fish school on the same track, whose lanes are those of two 2-fish schools."""
+    from fishbot.expert.gate_expert import GateExpert
+
+    expert = GateExpert.for_env(batch.schools[0])
+    expert.lanes = np.concatenate([expert.lanes, expert.lanes])
+    expert.previous = np.zeros((4, 4))
+    return expert
