@@ -27,6 +27,8 @@ def dagger_args(root, ckpt, beta="1.0"):
     return [
         "--recipe=fishbot_smoke",
         "--tracks=[short]",
+        "--scenes_per_track=1",
+        "--unlabelled_fraction=0.0",
         "--random_tracks.scenes=0",
         "--n_fish=2",
         "--max_steps=40",
