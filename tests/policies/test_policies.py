@@ -361,12 +361,13 @@ def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path):
     labelling, aggregate, fine-tune from the checkpoint on the aggregate."""
     script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
     cmd = [sys.executable, str(script), "--policy_type=bc_full", f"--dataset_root={smoke_root}", "--steps=2"]
-    cmd += ["--batch_size=4", f"--output_dir={tmp_path}", "--dagger_rounds=1", "--dagger_steps=2"]
+    out = tmp_path / "run"
+    cmd += ["--batch_size=4", f"--output_dir={out}", "--dagger_rounds=1", "--dagger_steps=2"]
     cmd += ["--dagger_max_steps=15", "--"]
     cmd += ["--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
     proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    round_dir = tmp_path / "dagger" / "round-1"
+    round_dir = out / "dagger" / "round-1"
     episodes = json.loads((round_dir / "data" / "meta" / "fishbot.json").read_text())["episodes"]
     assert episodes and all(e["policy_drove"] for e in episodes) and all(e["frames"] <= 15 for e in episodes)
     base = json.loads((smoke_root / "meta" / "info.json").read_text())["total_episodes"]
