@@ -1,8 +1,11 @@
 """Test-wide settings (headless EGL rendering, an offline Hugging Face Hub) and shared fixtures."""
 
+import contextlib
 import os
+import signal
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -44,9 +47,26 @@ class LeRobotCLI:
             *(str(self.bin / part) if i == 0 else part for i, part in enumerate(launcher)),
             str(self.bin / exe),
         ]
-        proc = subprocess.run(
-            [*cmd, *args], capture_output=True, text=True, env={**self.env, **(env or {})}, timeout=600
-        )
+        # Output goes to files and the command gets its own session: a torchrun rank that hangs in
+        # torch's gloo teardown after the command itself has exited (seen with lerobot-train) must
+        # neither hold a pipe open nor outlive the test.
+        with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+            child = subprocess.Popen(
+                [*cmd, *args],
+                stdout=out,
+                stderr=err,
+                text=True,
+                env={**self.env, **(env or {})},
+                start_new_session=True,
+            )
+            try:
+                child.wait(timeout=600)
+            finally:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(child.pid, signal.SIGKILL)
+            out.seek(0)
+            err.seek(0)
+            proc = subprocess.CompletedProcess(child.args, child.returncode, out.read(), err.read())
         assert (proc.returncode == 0) == check, proc.stderr[-3000:]
         proc.log = proc.stdout + proc.stderr
         return proc
