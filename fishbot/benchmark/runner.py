@@ -132,10 +132,11 @@ class TrialKey:
 
     def path(self, output_dir: Path) -> Path:
         """Where the finished trial's JSON lives."""
-        return output_dir / "trials" / _slug(self.strategy) / self.condition / f"trial-{self.trial:03d}.json"
+        return output_dir / "trials" / slug(self.strategy) / self.condition / f"trial-{self.trial:03d}.json"
 
 
-def _slug(name: str) -> str:
+def slug(name: str) -> str:
+    """``name`` as a file-name part (strategy folders, plots, videos)."""
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 

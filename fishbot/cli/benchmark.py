@@ -32,6 +32,7 @@ from fishbot.benchmark.runner import (
     make_strategies,
     parse_shard,
     run_trials,
+    slug,
     trial_keys,
 )
 from fishbot.benchmark.suites import Suite, get_suite
@@ -164,7 +165,7 @@ def write_report(p: Plan, runner: TrialRunner | None) -> dict:
             f"{missing} of the suite's trials are not in {p.output_dir}/trials yet; "
             "run the remaining shards (same arguments, other --shard) first"
         )
-    strategies = [{k: v for k, v in asdict(s).items()} for s in p.strategies]
+    strategies = [asdict(s) for s in p.strategies]
     results = report.build_results(p.suite, strategies, records)
     out = p.output_dir
     report.write_results(out / "results.json", results)
@@ -175,23 +176,19 @@ def write_report(p: Plan, runner: TrialRunner | None) -> dict:
     ]
     (out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
     first_condition = p.suite.conditions[0]
+    by_key = {(r["strategy"], r["condition"], r["trial"]): r for r in records}
     for s in p.strategies:
-        report.plot_strategy(p.suite, s.name, records, out / f"trajectories_{_file(s.name)}.png")
-        video = out / f"{_file(s.name)}.mp4"
+        report.plot_strategy(p.suite, s.name, records, out / f"trajectories_{slug(s.name)}.png")
+        video = out / f"{slug(s.name)}.mp4"
         if runner is not None and not video.is_file():
             key = TrialKey(s.name, first_condition.name, 0)
-            first = load_trial(key.path(out), s)
-            assert first is not None  # collect() found every trial
+            first = by_key[(key.strategy, key.condition, key.trial)]
             runner.video(first, np.load(actions_path(key, out)), first_condition, video)
     print(table)
     for line in report.format_timing(records):
         print(line)
     print(f"report: {out / 'table.md'}, {out / 'results.json'}, plots and videos in {out}")
     return results
-
-
-def _file(name: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 
 def run(cfg: BenchmarkConfig) -> dict | None:
