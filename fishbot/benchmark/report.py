@@ -69,7 +69,7 @@ def metrics(records: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def _public(record: dict[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in record.items() if k not in ("trajectories", "timing")}
+    return {k: v for k, v in record.items() if k not in ("trajectories", "timing", "condition_spec")}
 
 
 def build_results(suite: Suite, strategies: list[dict[str, Any]], records: list[dict[str, Any]]) -> dict:

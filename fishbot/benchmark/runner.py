@@ -28,7 +28,7 @@ from fishbot.benchmark.suites import Condition, Suite
 from fishbot.benchmark.trial import EpisodeRecorder, fish_results
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.policies.checkpoint import checkpoint_fingerprint, checkpoint_kind
-from fishbot.rollout import Actor, Command, ExpertActor, PolicyActor, rollout
+from fishbot.rollout import Actor, Command, ExpertActor, PolicyActor, Step, rollout
 
 EXPERT = "expert"
 """Strategy name of the privileged gate expert."""
@@ -225,12 +225,18 @@ def _atomic_write(path: Path, data: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def load_trial(path: Path, strategy: Strategy) -> dict[str, Any] | None:
-    """A finished trial file of ``strategy``, or None when there is none.
+def trial_scene(condition: Condition, motion_mode: str) -> dict[str, Any]:
+    """What a trial file must have been run on: the condition's definition and the motion mode."""
+    return {"condition_spec": json.loads(json.dumps(asdict(condition))), "motion_mode": motion_mode}
+
+
+def load_trial(path: Path, strategy: Strategy, scene: dict[str, Any]) -> dict[str, Any] | None:
+    """A finished trial file of ``strategy`` on ``scene``, or None when there is none.
 
     Args:
         path: the trial file.
         strategy: the strategy it must belong to.
+        scene: :func:`trial_scene` of the trial it must be (a changed suite or mode is refused).
 
     Returns:
         The trial's record.
@@ -246,6 +252,11 @@ def load_trial(path: Path, strategy: Strategy) -> dict[str, Any] | None:
             f"{path} holds a trial of another checkpoint than {strategy.path or strategy.name}; "
             "use a new --output_dir (or delete that folder) to benchmark a different checkpoint"
         )
+    if {k: record.get(k) for k in scene} != scene:
+        raise ValueError(
+            f"{path} holds a trial of another suite definition or motion mode than this run's; "
+            "use a new --output_dir (or delete that folder) after changing either"
+        )
     return record
 
 
@@ -257,7 +268,7 @@ class TrialRunner:
         fpv_width: FPV width (pixels).
         fpv_height: FPV height (pixels).
         device: inference device of the checkpoints (None: their config's).
-        time_env: time trial 0 of each condition against an env-only replay of its actions.
+        time_env: time trial 0 of each condition against an env-only copy stepped beside it.
     """
 
     def __init__(
@@ -348,28 +359,36 @@ class TrialRunner:
             actor = self.actor(strategy, schools[0])
             limit = max(int(s._max_episode_steps) for s in schools)
             rec = EpisodeRecorder(env, limit, "overview", None)  # type: ignore[arg-type]
+            twin = None
+            if self.time_env and trials[0] == 0:
+                twin_schools = [self.env(condition, k, pixels=strategy.needs_pixels) for k in trials]
+                twin_env = twin_schools[0] if len(twin_schools) == 1 else SchoolBatch(twin_schools, seeds)
+                twin = EnvOnlyTwin(twin_env, seeds[0], actor.reset_options)
+
+            def on_reset(obs: dict[str, Any], info: dict[str, Any]) -> None:
+                rec.on_reset(obs, info)
+                if twin is not None:
+                    twin.on_reset(obs, info)
+
+            def on_step(step: Step) -> None:
+                rec.on_step(step)
+                if twin is not None:
+                    twin.on_step(step)
+
             t0 = time.perf_counter()
-            episode = rollout(
-                env, actor, seed=seeds[0], max_steps=limit, on_reset=rec.on_reset, on_step=rec.on_step
-            )
+            episode = rollout(env, actor, seed=seeds[0], max_steps=limit, on_reset=on_reset, on_step=on_step)
             wall = time.perf_counter() - t0
             fish = fish_results(episode, schools[0].school.control_dt)
             timing = None
-            if self.time_env and trials[0] == 0:
-                t0 = time.perf_counter()
-                rollout(
-                    env,
-                    ReplayActor(episode.actions, actor.reset_options),
-                    seed=seeds[0],
-                    max_steps=len(episode),
-                )
-                env_wall = time.perf_counter() - t0
+            if twin is not None:
+                twin.env.close()
+                policy_wall = wall - twin.seconds
                 timing = {
                     "steps": len(episode),
                     "fish": env.num_envs,
-                    "policy_steps_per_s": round(len(episode) / wall, 1),
-                    "env_only_steps_per_s": round(len(episode) / env_wall, 1),
-                    "ratio": round(env_wall / wall, 3),
+                    "policy_steps_per_s": round(len(episode) / policy_wall, 1),
+                    "env_only_steps_per_s": round(len(episode) / twin.seconds, 1),
+                    "ratio": round(twin.seconds / policy_wall, 3),
                 }
         records = []
         offsets = np.cumsum([0, *(s.num_envs for s in schools)])
@@ -386,7 +405,7 @@ class TrialRunner:
                     "trial": k,
                     "seed": seeds[j],
                     "task": school.school.track.spec.name,
-                    "motion_mode": self.motion_mode,
+                    **trial_scene(condition, self.motion_mode),
                     "n_fish": school.num_envs,
                     "batch_trials": len(trials),
                     "steps": steps,
@@ -429,8 +448,39 @@ class TrialRunner:
         return path
 
 
+class EnvOnlyTwin:
+    """An env-only copy of a trial's env, stepped with the trial's actions right after each of its steps.
+
+    It times the env's own cost step by step, under the same machine load as the policy-driven run.
+
+    Args:
+        env: the copy (same condition, trials and seeds).
+        seed: the reset seed.
+        reset_options: the reset options of the run it shadows.
+    """
+
+    def __init__(self, env: gym.vector.VectorEnv, seed: int, reset_options: dict[str, Any] | None):
+        self.env = env
+        self.seed = seed
+        self.reset_options = reset_options
+        self.seconds = 0.0
+        """Time spent in the copy's reset and steps."""
+
+    def on_reset(self, obs: dict[str, Any], info: dict[str, Any]) -> None:
+        """Reset the copy (``rollout``'s ``on_reset``)."""
+        t0 = time.perf_counter()
+        self.env.reset(seed=self.seed, options=self.reset_options)
+        self.seconds += time.perf_counter() - t0
+
+    def on_step(self, step: Step) -> None:
+        """Step the copy with the action just applied (``rollout``'s ``on_step``)."""
+        t0 = time.perf_counter()
+        self.env.step(step.command.action)
+        self.seconds += time.perf_counter() - t0
+
+
 class ReplayActor:
-    """Applies recorded actions, step by step: env-only timing and videos of finished trials.
+    """Applies recorded actions, step by step: the videos of finished trials.
 
     Args:
         actions: (T, N, 4) the actions.
@@ -472,9 +522,9 @@ def actions_path(key: TrialKey, output_dir: Path) -> Path:
     return key.path(output_dir).with_suffix(".actions.npy")
 
 
-def chunk_pending(chunk: Chunk, output_dir: Path, strategy: Strategy) -> bool:
+def chunk_pending(chunk: Chunk, output_dir: Path, strategy: Strategy, scene: dict[str, Any]) -> bool:
     """Whether any trial of ``chunk`` has no file yet (a resumed run reruns the whole chunk)."""
-    return any(load_trial(key.path(output_dir), strategy) is None for key in chunk.members())
+    return any(load_trial(key.path(output_dir), strategy, scene) is None for key in chunk.members())
 
 
 def run_trials(
@@ -505,7 +555,13 @@ def run_trials(
     by_name = {s.name: s for s in strategies}
     conditions = {c.name: c for c in suite.conditions}
     chunks = trial_chunks(suite, strategies, batch_trials, shard)
-    pending = [c for c in chunks if chunk_pending(c, output_dir, by_name[c.strategy])]
+    pending = [
+        c
+        for c in chunks
+        if chunk_pending(
+            c, output_dir, by_name[c.strategy], trial_scene(conditions[c.condition], runner.motion_mode)
+        )
+    ]
     total = sum(len(c.trials) for c in pending)
     with tqdm(total=total, desc=suite.name, unit="trial", disable=not progress) as bar:
         for chunk in pending:

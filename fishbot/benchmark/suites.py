@@ -37,6 +37,9 @@ class Condition:
     """Trial ``k`` resets the env with ``seed + k``."""
     water: dict[str, Any] | None = None
     """Ranges of :class:`~fishbot.envs.randomization.Randomization` drawn per trial; None: default look."""
+    start_jitter: bool = False
+    """Without ``water``: jitter each trial's start poses (the default ranges) in the default look, so
+    the trials of a deterministic env differ. ``water`` always jitters the start."""
     episode_length: int | None = None
     """Time limit in steps; None: the track's default."""
 
@@ -58,9 +61,9 @@ class Condition:
         return get_track_spec(self.task.format(seed=self.trial_seed(trial)))
 
     def randomization(self) -> Randomization | None:
-        """The water ranges of the condition, or None for the default look."""
+        """The condition's randomisation (water ranges, or start jitter only), or None for none."""
         if self.water is None:
-            return None
+            return Randomization(appearance=False) if self.start_jitter else None
         ranges: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in self.water.items()}
         return Randomization(**ranges)
 
@@ -69,7 +72,7 @@ class Condition:
         kwargs: dict[str, Any] = {
             "n_fish": self.n_fish,
             "task": self.track_spec(trial),
-            "randomize": self.water is not None,
+            "randomize": self.water is not None or self.start_jitter,
             "randomization": self.randomization(),
         }
         if self.episode_length is not None:

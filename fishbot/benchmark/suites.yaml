@@ -3,26 +3,28 @@
 # A condition is one scene family: a task (a track name, or a random track 'random:{seed},...' whose
 # {seed} becomes the trial's seed), a school size and a number of trials. Trial k of a condition
 # resets the env with seed `seed + k`; with `water` set, the water, fog and light are drawn per trial
-# from those ranges (start-pose jitter included), otherwise the scene keeps its default look.
+# from those ranges (start-pose jitter included), otherwise the scene keeps its default look. The env is
+# deterministic, so a fixed track in the default look needs `start_jitter: true` for its trials to differ.
 
 paper:
   description: >-
     The paper's Table 1 protocol: the noisy S-track, 3 fish x 15 gates x 10 trials = 450 gate
-    traversals per strategy, default water, fixed seeds.
+    traversals per strategy, default water, a seeded start-pose jitter per trial.
   conditions:
     - name: noisy_s_curve
       task: noisy_s_curve
       n_fish: 3
       trials: 10
       seed: 0
+      start_jitter: true
 
 single:
   description: >-
     One fish on the paper's straight, S-curve and circle (3 laps) tracks (its section 3.2.1).
   conditions:
-    - {name: straight, task: straight, n_fish: 1, trials: 3, seed: 100}
-    - {name: s_curve, task: s_curve, n_fish: 1, trials: 3, seed: 200}
-    - {name: circle, task: circle, n_fish: 1, trials: 3, seed: 300}
+    - {name: straight, task: straight, n_fish: 1, trials: 3, seed: 100, start_jitter: true}
+    - {name: s_curve, task: s_curve, n_fish: 1, trials: 3, seed: 200, start_jitter: true}
+    - {name: circle, task: circle, n_fish: 1, trials: 3, seed: 300, start_jitter: true}
 
 # Held out: track seeds and water that no training recipe records (their track seeds are drawn from
 # 2**31 per scene; tests/benchmark checks none of these appears in a shipped recipe's plan).

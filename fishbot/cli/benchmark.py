@@ -34,6 +34,7 @@ from fishbot.benchmark.runner import (
     run_trials,
     slug,
     trial_keys,
+    trial_scene,
 )
 from fishbot.benchmark.suites import Suite, get_suite
 from fishbot.envs.school import MOTION_MODES
@@ -74,7 +75,8 @@ class BenchmarkConfig:
     """Threads of torch's CPU inference: a 64x64 CNN gains little from more, and spinning threads
     slow everything down while another process shares the cores."""
     time_env: bool = True
-    """Time trial 0 of each condition against an env-only replay of its actions (printed, timing.json)."""
+    """Time trial 0 of each condition against an env-only copy stepped beside it with the same actions
+    (printed, timing.json)."""
     progress: bool = True
     """Show a progress bar."""
 
@@ -140,8 +142,10 @@ def collect(p: Plan) -> tuple[list[dict], int]:
     """The trial records on disk for the plan's strategies, and how many of the suite's are missing."""
     by_name = {s.name: s for s in p.strategies}
     records, missing = [], 0
+    conditions = {c.name: c for c in p.suite.conditions}
     for key in trial_keys(p.suite, p.strategies):
-        record = load_trial(key.path(p.output_dir), by_name[key.strategy])
+        scene = trial_scene(conditions[key.condition], p.cfg.motion_mode)
+        record = load_trial(key.path(p.output_dir), by_name[key.strategy], scene)
         if record is None:
             missing += 1
         else:

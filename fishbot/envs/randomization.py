@@ -27,6 +27,9 @@ class Randomization:
     """Half-range of the start-position jitter (m); below half the lane gap, so fish never overlap."""
     start_yaw: float = 0.15
     """Half-range of the start-heading jitter (rad)."""
+    appearance: bool = True
+    """Apply the drawn water, fog, light and gate colour; False keeps the scene's default look and
+    jitters only the start poses (the draws still happen, so a seed gives the same start either way)."""
 
 
 @dataclass(frozen=True)

@@ -144,10 +144,14 @@ class FishSchool:
         self.physics.set_fish_contacts(slice(None), enabled=True)
         if self.randomize:
             draw = RandomizationDraw.sample(self.randomization, self.n_fish, self.rng)
-            gate_rgb = np.clip(np.asarray(self.scene_config.gate_rgb) + draw.gate_rgb_jitter, 0, 1)
-            self.physics.set_appearance(draw.water_rgb, draw.fog_end, draw.light, gate_rgb)
+            values = draw.info()
+            if self.randomization.appearance:
+                gate_rgb = np.clip(np.asarray(self.scene_config.gate_rgb) + draw.gate_rgb_jitter, 0, 1)
+                self.physics.set_appearance(draw.water_rgb, draw.fog_end, draw.light, gate_rgb)
+            else:
+                values = {k: values[k] for k in ("start_dxy", "start_dyaw")}
             start = draw.start_poses(start)
-            self.randomization_values = draw.info()
+            self.randomization_values = values
         self.physics.reset(start)
         self.motion.reset(self.physics)
 

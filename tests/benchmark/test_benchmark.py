@@ -80,6 +80,14 @@ def test_two_strategies_write_table_json_plots_and_videos_with_the_envs_counts(t
         assert (out / f"trajectories_{name}.png").stat().st_size > 10_000
         assert (out / f"{name}.mp4").stat().st_size > 1_000
     assert "policy-driven" in proc.stdout and "env only" in proc.stdout
+    timing = json.loads((out / "timing.json").read_text())
+    assert {(t["strategy"], t["condition"]) for t in timing} == {
+        (s, c) for s in ("BC_full", "Expert") for c in ("short", "short_random")
+    }
+    for t in timing:
+        assert t["steps"] > 0 and t["env_only_steps_per_s"] > 0 and t["policy_steps_per_s"] > 0
+        # ratio = env-only time / policy-driven time of the same steps
+        assert t["ratio"] == pytest.approx(t["policy_steps_per_s"] / t["env_only_steps_per_s"], rel=0.05)
     results = json.loads((out / "results.json").read_text())
     assert [s["name"] for s in results["strategies"]] == ["BC_full", "Expert"]
     assert len(results["trials"]) == 2 * 3
@@ -117,6 +125,17 @@ def test_two_shards_give_the_same_results_as_one_run_and_resume(tmp_path):
     assert (one / "table.md").read_text() == (sharded / "table.md").read_text()
     # A rerun resumes: the finished trials are not run again.
     bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}")
+    assert [p.stat().st_mtime_ns for p in first] == stamps
+    # Trials of another motion mode (or suite definition) are never mixed in.
+    proc = bench(
+        "--suite=smoke",
+        "--expert=true",
+        "--video=false",
+        "--motion_mode=dynamic",
+        f"--output_dir={sharded}",
+        check=False,
+    )
+    assert "another suite definition or motion mode" in proc.stderr
     assert [p.stat().st_mtime_ns for p in first] == stamps
 
 
@@ -194,3 +213,23 @@ def _two_school_expert(batch):
     expert.lanes = np.concatenate([expert.lanes, expert.lanes])
     expert.previous = np.zeros((4, 4))
     return expert
+
+
+def test_paper_trials_jitter_the_start_in_the_default_look():
+    from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
+
+    cond = get_suite("paper").conditions[0]
+    default = FishSchoolVectorEnv(n_fish=3, task="noisy_s_curve")
+    default.reset(seed=0)
+    look = default.school.physics.model
+    starts = []
+    for trial in (0, 1, 0):
+        env = FishSchoolVectorEnv(**cond.trial_env_kwargs(trial))
+        _, info = env.reset(seed=cond.trial_seed(trial))
+        starts.append(info["fish_pose"])
+        model = env.school.physics.model
+        np.testing.assert_array_equal(model.vis.rgba.fog, look.vis.rgba.fog)
+        np.testing.assert_array_equal(model.light_diffuse, look.light_diffuse)
+        np.testing.assert_array_equal(model.mat_rgba, look.mat_rgba)
+    assert not np.allclose(starts[0], starts[1]), "the trials of the paper suite must differ"
+    np.testing.assert_array_equal(starts[0], starts[2])
