@@ -9,6 +9,7 @@ jointly) for the same number of steps, then benchmarks every checkpoint on the `
 with ``fishbot-benchmark`` (one output folder, so the table holds every run). Both steps resume: a
 finished run or trial is not redone. Writes the benchmark's table, JSON and plots under ``--out``,
 plus ``budget.md`` (rate and 95 % interval per run) and ``budget.png`` (rate against scenes).
+Extra arguments after ``--`` go to every ``lerobot-train`` call.
 """
 
 from __future__ import annotations
@@ -55,6 +56,7 @@ def plot(rows: list[dict], path: Path) -> None:
         ]
         ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=name)
     ax.set_xscale("log")
+    ax.minorticks_off()
     ax.set_xticks(sorted({r["scenes"] for r in rows}), [str(s) for s in sorted({r["scenes"] for r in rows})])
     ax.set_xlabel("training scenes")
     ax.set_ylabel("held-out gates passed (%)")
@@ -74,7 +76,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--train_dir", default="outputs/train/data_budget")
     p.add_argument("--out", default="outputs/data_budget")
-    a, extra = p.parse_known_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    extra: list[str] = []
+    if "--" in argv:  # what follows goes to every lerobot-train call
+        i = argv.index("--")
+        argv, extra = argv[:i], argv[i + 1 :]
+    a = p.parse_args(argv)
     root = Path(a.dataset_root)
     scenes = scene_episodes(root)
     if max(a.scenes) > len(scenes) or min(a.scenes) < 1:
