@@ -23,6 +23,10 @@ from fishbot.policies.reference import build_policy, reference_batch
 
 ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
 
+STORED_TOL = {"rtol": 1e-3, "atol": 1e-4}
+"""Tolerance against values stored on another machine: torch's CPU kernels round differently across
+x86 CPUs (bc_full's reference actions moved by up to 2.5e-5 from one to another)."""
+
 
 def batch(n=8, seed=0):
     g = torch.Generator().manual_seed(seed)
@@ -226,7 +230,7 @@ def test_regression_artifacts(policy_type):
     got = reference_outputs(policy_type)
     assert set(got) == set(expected)
     for key, value in expected.items():
-        torch.testing.assert_close(got[key], value, rtol=1e-4, atol=1e-5)
+        torch.testing.assert_close(got[key], value, **STORED_TOL)
 
 
 def test_two_process_data_parallel_training(smoke_root, tmp_path, lerobot):
@@ -339,7 +343,7 @@ def test_an_old_checkpoint_loads_strictly_and_acts_the_same(tmp_path, case):
     image = {schema.KEY_IMAGE: reference_batch()[schema.KEY_IMAGE]}
     torch.testing.assert_close(loaded.select_action(image), new.select_action(image), rtol=0, atol=0)
     expected = load_file(LEGACY / "actions.safetensors")[case]
-    torch.testing.assert_close(loaded.select_action(image), expected, rtol=1e-4, atol=1e-5)
+    torch.testing.assert_close(loaded.select_action(image), expected, **STORED_TOL)
     if "train_stage" in settable_fields(type(loaded.config)):
         # lerobot-train --policy.path=<old> --policy.train_stage=control decodes the same way.
         cfg = PreTrainedConfig.from_pretrained(tmp_path, cli_overrides=["--train_stage=control"])
