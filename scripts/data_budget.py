@@ -25,8 +25,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import train_policy  # the sibling one-command recipe
 
-STRATEGY = {"cmvae": "BC_unc", "bc_full": "BC_full", "bc_img": "BC_img", "bc_reg": "BC_reg"}
-"""Table names of the policy types (BC_unc is the unconstrained CM-VAE)."""
+from fishbot.benchmark.runner import DISPLAY_NAMES
+from fishbot.policies import LEARNED_POLICY_TYPES
 
 
 def scene_episodes(root: Path) -> list[list[int]]:
@@ -72,15 +72,11 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--dataset_root", required=True)
     p.add_argument("--scenes", type=int, nargs="+", default=[8, 24, 64])
-    p.add_argument("--policy_types", nargs="+", default=["cmvae", "bc_full"], choices=sorted(STRATEGY))
+    p.add_argument("--policy_types", nargs="+", default=["cmvae", "bc_full"], choices=LEARNED_POLICY_TYPES)
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--train_dir", default="outputs/train/data_budget")
     p.add_argument("--out", default="outputs/data_budget")
-    argv = sys.argv[1:] if argv is None else argv
-    extra: list[str] = []
-    if "--" in argv:  # what follows goes to every lerobot-train call
-        i = argv.index("--")
-        argv, extra = argv[:i], argv[i + 1 :]
+    argv, extra = train_policy.split_passthrough(sys.argv[1:] if argv is None else argv)
     a = p.parse_args(argv)
     root = Path(a.dataset_root)
     scenes = scene_episodes(root)
@@ -105,11 +101,16 @@ def main(argv: list[str] | None = None) -> None:
                     *extra,
                 ]
             )
-            label = f"{STRATEGY[policy_type]}-{n}"
+            label = f"{DISPLAY_NAMES[policy_type]}-{n}"
             labels.append(label)
             paths.append(str(run / "checkpoints" / "last" / "pretrained_model"))
             runs.append(
-                {"strategy": STRATEGY[policy_type], "label": label, "scenes": n, "episodes": len(episodes)}
+                {
+                    "strategy": DISPLAY_NAMES[policy_type],
+                    "label": label,
+                    "scenes": n,
+                    "episodes": len(episodes),
+                }
             )
             # The benchmark reuses every finished trial, so each call only runs the new checkpoint.
             bench = [str(Path(sys.executable).with_name("fishbot-benchmark")), "--suite=heldout"]

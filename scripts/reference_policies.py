@@ -21,6 +21,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).parent))
+
+import train_policy  # the sibling one-command recipe: its `--` pass-through split
+
 OVERRIDES = {
     "act": ["--policy.pretrained_backbone_weights=null"],
     "diffusion": ["--policy.pretrained_backbone_weights=null", "--policy.crop_shape=[56,56]"],
@@ -60,11 +64,7 @@ def update_seconds(policy_type: str, root: Path, repo_id: str, steps: int, extra
 
 def main(argv: list[str] | None = None) -> None:
     """Measure each type and print its table row."""
-    argv = sys.argv[1:] if argv is None else argv
-    extra: list[str] = []
-    if "--" in argv:
-        i = argv.index("--")
-        argv, extra = argv[:i], argv[i + 1 :]
+    argv, extra = train_policy.split_passthrough(sys.argv[1:] if argv is None else argv)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--dataset_root", required=True)
     p.add_argument("--policy_types", nargs="+", default=["act", "diffusion"])

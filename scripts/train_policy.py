@@ -46,6 +46,21 @@ def is_staged(policy_type: str) -> bool:
     return any(f.name == "train_stage" and f.init for f in dataclasses.fields(config_cls))
 
 
+def split_passthrough(argv: list[str]) -> tuple[list[str], list[str]]:
+    """``argv`` split at its first ``--``: the script's own arguments, and those for ``lerobot-train``.
+
+    Args:
+        argv: command-line arguments.
+
+    Returns:
+        The arguments before ``--`` and those after it (empty without ``--``).
+    """
+    if "--" not in argv:
+        return argv, []
+    i = argv.index("--")
+    return argv[:i], argv[i + 1 :]
+
+
 def lerobot_train(args: list[str]) -> None:
     """Run the stock ``lerobot-train`` next to this interpreter (offline unless HF_HUB_OFFLINE says not).
 
@@ -203,11 +218,7 @@ def main(argv: list[str] | None = None) -> None:
     Args:
         argv: command-line arguments (default: ``sys.argv[1:]``).
     """
-    argv = sys.argv[1:] if argv is None else argv
-    extra: list[str] = []
-    if "--" in argv:
-        i = argv.index("--")
-        argv, extra = argv[:i], argv[i + 1 :]
+    argv, extra = split_passthrough(sys.argv[1:] if argv is None else argv)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--policy_type", required=True, choices=LEARNED_POLICY_TYPES)
     p.add_argument("--dataset_root", required=True, help="a recorded fishbot dataset")

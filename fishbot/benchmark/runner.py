@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from contextlib import closing
+from contextlib import ExitStack, closing
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -355,7 +355,8 @@ class TrialRunner:
         schools = [self.env(condition, k, pixels=strategy.needs_pixels) for k in trials]
         seeds = [condition.trial_seed(k) for k in trials]
         env: gym.vector.VectorEnv = schools[0] if len(schools) == 1 else SchoolBatch(schools, seeds)
-        with closing(env):
+        with ExitStack() as open_envs:
+            open_envs.enter_context(closing(env))
             actor = self.actor(strategy, schools[0])
             limit = max(int(s._max_episode_steps) for s in schools)
             rec = EpisodeRecorder(env, limit, "overview", None)  # type: ignore[arg-type]
@@ -363,7 +364,7 @@ class TrialRunner:
             if self.time_env and trials[0] == 0:
                 twin_schools = [self.env(condition, k, pixels=strategy.needs_pixels) for k in trials]
                 twin_env = twin_schools[0] if len(twin_schools) == 1 else SchoolBatch(twin_schools, seeds)
-                twin = EnvOnlyTwin(twin_env, seeds[0], actor.reset_options)
+                twin = EnvOnlyTwin(open_envs.enter_context(closing(twin_env)), seeds[0], actor.reset_options)
 
             def on_reset(obs: dict[str, Any], info: dict[str, Any]) -> None:
                 rec.on_reset(obs, info)
@@ -381,7 +382,6 @@ class TrialRunner:
             fish = fish_results(episode, schools[0].school.control_dt)
             timing = None
             if twin is not None:
-                twin.env.close()
                 policy_wall = wall - twin.seconds
                 timing = {
                     "steps": len(episode),
