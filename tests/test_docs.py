@@ -52,7 +52,10 @@ def test_measured_tables_name_a_command_of_this_repo(page):
         assert "|" in body or "```" in body, f"{page.name}: empty block for {command!r}"
 
 
-@pytest.mark.parametrize("page", [README, *DOCS, *sorted((REPO / "datasets").glob("**/*.md"))], ids=str)
+CARDS = [*sorted((REPO / "datasets").glob("**/*.md")), *sorted((REPO / "policies").glob("**/*.md"))]
+
+
+@pytest.mark.parametrize("page", [README, *DOCS, *CARDS], ids=str)
 def test_relative_links_resolve(page):
     for target in re.findall(r"\]\(([^)#]+)(?:#[^)]*)?\)", page.read_text()):
         if "://" in target:

@@ -104,7 +104,8 @@ def _pct(x: float) -> str:
     return f"{100 * x:.2f} %"
 
 
-def _row(name: str, m: dict[str, Any], condition: str | None, paper: str | None) -> str:
+def table_row(name: str, m: dict[str, Any], condition: str | None, paper: str | None) -> str:
+    """One Markdown row of the table: :func:`metrics` of ``name`` (and ``condition``), paper's rate last."""
     lo, hi = m["ci95"]
     time_s = "–" if m["mean_completion_time_s"] is None else f"{m['mean_completion_time_s']:.1f}"
     cells = [name, *([condition] if condition is not None else [])]
@@ -121,6 +122,15 @@ def _row(name: str, m: dict[str, Any], condition: str | None, paper: str | None)
     return "| " + " | ".join(cells) + " |"
 
 
+def table_header(*, condition: bool, paper: bool) -> list[str]:
+    """The table's two header lines (with a condition column, with the paper's column)."""
+    head = ["strategy", *(["condition"] if condition else [])]
+    head += ["gates traversed", "rate", "95 % Wilson", "full-track successes", "collisions", "mean time (s)"]
+    if paper:
+        head.append("paper (Table 1)")
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+
 def format_table(results: dict[str, Any], suite: Suite) -> str:
     """The Markdown table of ``results``: one row per strategy (and condition, for several).
 
@@ -133,20 +143,16 @@ def format_table(results: dict[str, Any], suite: Suite) -> str:
     """
     paper = suite.name == "paper"
     several = len(suite.conditions) > 1
-    head = ["strategy", *(["condition"] if several else [])]
-    head += ["gates traversed", "rate", "95 % Wilson", "full-track successes", "collisions", "mean time (s)"]
-    if paper:
-        head.append("paper (Table 1)")
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines = table_header(condition=several, paper=paper)
     for s in results["strategies"]:
         summ = results["summary"][s["name"]]
         ref = (f"{PAPER_TABLE1[s['name']]:.2f} %" if s["name"] in PAPER_TABLE1 else "–") if paper else None
         if several:
             for c in suite.conditions:
-                lines.append(_row(s["name"], summ["conditions"][c.name], c.name, ref))
-            lines.append(_row(f"**{s['name']}**", summ["all"], "**all**", ref))
+                lines.append(table_row(s["name"], summ["conditions"][c.name], c.name, ref))
+            lines.append(table_row(f"**{s['name']}**", summ["all"], "**all**", ref))
         else:
-            lines.append(_row(s["name"], summ["all"], None, ref))
+            lines.append(table_row(s["name"], summ["all"], None, ref))
     mode = results["motion_mode"]
     note = (
         f"\nSuite `{suite.name}` ({mode} motion): {suite.description} Rate: gates passed over gate "

@@ -73,6 +73,20 @@ heldout:
       trials: 5
       seed: 970000
 
+# The zoo's fine-tuning experiment (scripts/finetune_experiment.py): the two families cmvae 0.2.0 flies
+# worst, with track seeds of their own (not the held-out suite's).
+sharp:
+  description: >-
+    Sharp random tracks (12 gates 7 m apart, curvature 0.09 rad/m; 10 trials, one new track each) and
+    the circle from its centre (3 laps, 3 trials with start jitter). One fish.
+  conditions:
+    - name: tracks_sharp
+      task: "random:{seed},n_gates=12,spacing=7.0,curvature=0.09,height_noise=0.8,yaw_noise=0.3"
+      n_fish: 1
+      trials: 10
+      seed: 925000
+    - {name: circle, task: circle, n_fish: 1, trials: 3, seed: 310, start_jitter: true}
+
 smoke:
   description: A short straight track with 2 fish (2 trials) and a short random track (tests, quick checks).
   conditions:

@@ -45,7 +45,7 @@ class BenchmarkConfig:
     """Benchmark checkpoints and the privileged expert on a suite of seeded trials."""
 
     suite: str = "paper"
-    """Suite name (fishbot/benchmark/suites.yaml): paper, single, heldout, smoke."""
+    """Suite name (fishbot/benchmark/suites.yaml): paper, single, heldout, sharp, smoke."""
     policy_paths: list[str] = field(default_factory=list)
     """Checkpoint folders (``pretrained_model``); ``--policy.path=...`` may be given several times."""
     labels: list[str] = field(default_factory=list)

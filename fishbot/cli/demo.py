@@ -1,13 +1,17 @@
 """``fishbot-demo``: a school of fish swims a gate track; writes a trajectory plot, a video and a summary.
 
-The fish are driven by the privileged :class:`~fishbot.expert.gate_expert.GateExpert` (true gate
-poses in) through :func:`fishbot.rollout.rollout`, the episode loop every fishbot caller shares; any
-:class:`~fishbot.rollout.Actor` (e.g. a :class:`~fishbot.rollout.PolicyActor`) can take its place.
+By default the zoo's newest CM-VAE (BC_unc) flies the paper's 3-fish noisy S-track from its 64×64
+camera images, loaded and stepped as ``lerobot-eval`` steps a checkpoint; the demo prints its
+Table-1-style row (one trial of the paper's protocol: 45 gate traversals). ``--policy=expert`` flies
+the privileged :class:`~fishbot.expert.gate_expert.GateExpert` (true gate poses in) instead. Every
+actor runs through :func:`fishbot.rollout.rollout`, the episode loop every fishbot caller shares.
 
 Examples::
 
-    fishbot-demo                                   # 3 fish, noisy S-track, kinematic
-    fishbot-demo --task=circle --n_fish=5 --motion_mode=dynamic --output_dir=outputs/demo_circle
+    fishbot-demo                                   # zoo cmvae, 3 fish, noisy S-track, kinematic
+    fishbot-demo --policy=expert                   # the privileged expert
+    fishbot-demo --policy=bc_full@0.1.0 --output_dir=outputs/demo_bc_full
+    fishbot-demo --policy=expert --task=circle --n_fish=5 --motion_mode=dynamic --output_dir=outputs/circle
     fishbot-demo --randomize=true --seed=3 --video=false
 """
 
@@ -25,8 +29,11 @@ import numpy as np
 from tqdm import tqdm
 
 from fishbot import viz
-from fishbot.benchmark.trial import EpisodeRecorder, fish_results
+from fishbot.benchmark.report import PAPER_TABLE1, metrics, table_header, table_row
+from fishbot.benchmark.runner import DISPLAY_NAMES, EXPERT
+from fishbot.benchmark.trial import EpisodeRecorder, FishResult, fish_results
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
+from fishbot.policies.checkpoint import checkpoint_kind
 from fishbot.rollout import Actor, ExpertActor, Step, rollout
 
 VIEWS = ("map", "overview", "chase")
@@ -36,6 +43,9 @@ VIEWS = ("map", "overview", "chase")
 class DemoConfig:
     """Run a school of fish through a gate track and save a plot, a video and a JSON summary."""
 
+    policy: str = "cmvae"
+    """Who flies: a zoo entry ``NAME[@VERSION]`` (newest version by default; ``fishbot-zoo list``), a
+    checkpoint folder (``pretrained_model``), or ``expert`` (the privileged gate expert)."""
     task: str = "noisy_s_curve"
     """Track name (fishbot.tracks.TRACKS): straight, s_curve, circle, noisy_s_curve, short."""
     n_fish: int = 3
@@ -59,8 +69,31 @@ class DemoConfig:
     ``overview`` (the env's top-down camera) or ``chase`` (chase camera behind fish 0)."""
 
 
+def policy_folder(policy: str) -> tuple[Path, str]:
+    """The checkpoint folder of ``--policy`` (a folder, or a zoo entry checked by hash) and its name.
+
+    The name is the paper's strategy name, with the zoo entry (``BC_unc (cmvae@0.2.0)``) or the
+    folder.
+
+    Raises:
+        ValueError: neither a checkpoint folder nor a zoo entry on this machine (one sentence).
+    """
+    from fishbot.zoo.registry import Registry, check_files
+
+    if (Path(policy) / "config.json").is_file():
+        kind, _ = checkpoint_kind(Path(policy))
+        return Path(policy), f"{DISPLAY_NAMES.get(kind, kind)} ({policy})"
+    registry = Registry.load()
+    entry = registry.resolve(policy)
+    folder = registry.local_path(entry)
+    if folder is None:
+        raise ValueError(f"{entry.ref} is not on this machine; run fishbot-zoo pull {entry.ref}")
+    check_files(entry, folder)
+    return folder, f"{entry.strategy} ({entry.ref})"
+
+
 def make_actor(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Actor:
-    """The actor that drives the school for ``cfg``: the privileged gate expert.
+    """The actor that drives the school for ``cfg``: the expert or a checkpoint.
 
     Args:
         cfg: the demo's configuration.
@@ -69,13 +102,37 @@ def make_actor(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Actor:
     Returns:
         The actor.
     """
-    return ExpertActor.for_env(env)
+    if cfg.policy == EXPERT:
+        return ExpertActor.for_env(env)
+    from fishbot.envs.configs import FishbotEnv
+    from fishbot.rollout import PolicyActor
+
+    folder, label = policy_folder(cfg.policy)
+    actor = PolicyActor.from_pretrained(folder, FishbotEnv(), device="cpu")
+    actor.name = label
+    return actor
+
+
+def table(name: str, fish: list[FishResult], task: str, n_fish: int) -> list[str]:
+    """The episode as a Table-1-style Markdown table: the header and one row.
+
+    The paper's rate is added on its protocol, the 3-fish noisy S-track.
+    """
+    paper_protocol = task == "noisy_s_curve" and n_fish == 3
+    strategy = name.split(" (")[0]
+    paper = (
+        (f"{PAPER_TABLE1[strategy]:.2f} %" if strategy in PAPER_TABLE1 else "–") if paper_protocol else None
+    )
+    row = table_row(name, metrics([{"fish": [asdict(f) for f in fish]}]), None, paper)
+    return [*table_header(condition=False, paper=paper_protocol), row]
 
 
 def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     """Run one episode of the school as configured; write the outputs; return the summary dict."""
     if cfg.view not in VIEWS:
         raise ValueError(f"view must be one of {VIEWS}, got {cfg.view!r}")
+    if cfg.policy != EXPERT:
+        policy_folder(cfg.policy)  # a bad --policy fails before anything is written
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     env = FishSchoolVectorEnv(
@@ -83,7 +140,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
         task=cfg.task,
         motion_mode=cfg.motion_mode,
         randomize=cfg.randomize,
-        observe_fpv=cfg.video,  # the expert needs no pixels; a vision policy needs observe_fpv=True
+        observe_fpv=cfg.video or cfg.policy != EXPERT,  # the expert needs no pixels, a policy does
     )
     with closing(env):
         actor = make_actor(cfg, env)
@@ -131,6 +188,9 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
             "sim_time_s": round(steps * s.control_dt, 3),
             "wall_time_s": round(wall, 3),
             "success_rate": float(np.mean([f.success for f in fish])),
+            "table": table(
+                DISPLAY_NAMES[EXPERT] if cfg.policy == EXPERT else actor.name, fish, s.track.spec.name, n
+            ),
             "fish": [asdict(f) for f in fish],
             "outputs": {
                 "trajectories": str(plot_path),
@@ -167,6 +227,7 @@ def format_summary(summary: dict[str, Any]) -> str:
             f" after {f['time_s']:.1f} s"
         )
     out = summary["outputs"]
+    lines += ["", *summary["table"], ""]
     lines.append(f"  trajectories: {out['trajectories']}")
     if out["video"]:
         lines.append(f"  video:        {out['video']} ({out['video_fps']} fps)")
@@ -177,7 +238,11 @@ def format_summary(summary: dict[str, Any]) -> str:
 def main() -> None:
     """Console entry point ``fishbot-demo``."""
     cfg = draccus.parse(DemoConfig)
-    print(format_summary(run_demo(cfg)))
+    try:
+        summary = run_demo(cfg)
+    except ValueError as e:  # a bad --policy, --view or track: one sentence, nothing written
+        raise SystemExit(f"fishbot-demo: {e}") from None
+    print(format_summary(summary))
 
 
 if __name__ == "__main__":

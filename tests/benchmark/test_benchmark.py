@@ -39,7 +39,7 @@ def toy_checkpoint(tmp_path_factory):
 
 
 def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
-    assert {"paper", "single", "heldout", "smoke"} <= set(suites())
+    assert {"paper", "single", "heldout", "sharp", "smoke"} <= set(suites())
     paper = get_suite("paper")
     assert paper.conditions[0].task == "noisy_s_curve" and paper.conditions[0].n_fish == 3
     assert sum(c.n_fish * c.trials for c in paper.conditions) * 15 == 450  # Table 1's traversals
@@ -47,10 +47,17 @@ def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
     for name in recipe_names():
         cfg = parse_args([f"--recipe={name}"])
         recorded |= {(s.track.kind, s.track.seed) for s in make_plan(cfg)}
+    heldout = set()
     for c in get_suite("heldout").conditions:
         for k in range(c.trials):
             spec = c.track_spec(k)
             assert spec.kind == "random" and (spec.kind, spec.seed) not in recorded
+            heldout.add(spec.seed)
+    # The fine-tuning suite's random tracks are new to the recipes and to the held-out suite too.
+    sharp = [c.track_spec(k) for c in get_suite("sharp").conditions for k in range(c.trials)]
+    sharp_seeds = {s.seed for s in sharp if s.kind == "random"}
+    assert len(sharp_seeds) == 10 and not sharp_seeds & heldout
+    assert not {("random", seed) for seed in sharp_seeds} & recorded
 
 
 def test_unknown_suite_names_the_valid_ones():

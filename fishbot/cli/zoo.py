@@ -1,0 +1,174 @@
+"""``fishbot-zoo``: the model zoo from the command line.
+
+Examples::
+
+    fishbot-zoo list
+    fishbot-zoo show cmvae                 # the newest version; cmvae@0.1.0 for another
+    fishbot-zoo verify                     # every entry: hashes, strict load, reference actions, smoke flight
+    lerobot-eval --policy.path=$(fishbot-zoo path cmvae@0.2.0) --env.type=fishbot ...
+    fishbot-zoo pull cmvae@0.2.0           # outside a clone: download into the cache, verified
+    fishbot-zoo push cmvae@0.2.0           # maintainers: one Hub repo per name, a tag per version
+
+Any request that cannot be served prints one sentence on stderr and exits with status 2; ``verify``
+exits with 1 when an entry fails its checks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fishbot.zoo.registry import Registry, ZooEntry, ZooError
+
+
+def _pct(entry: ZooEntry, suite: str) -> str:
+    s = entry.score(suite)
+    return "–" if s is None else f"{100 * s.rate:.2f} %"
+
+
+def cmd_list(registry: Registry, a: argparse.Namespace) -> int:
+    """Print one line per entry."""
+    rows = [("entry", "strategy", "type", "paper", "heldout", "here")]
+    for e in sorted(registry.entries, key=lambda e: (e.name, [int(x) for x in e.version.split(".")])):
+        where = registry.local_path(e, a.cache_dir)
+        here = "clone" if where == registry.folder(e) else "cache" if where else "hub only"
+        rows.append((e.ref, e.strategy, e.policy_type, _pct(e, "paper"), _pct(e, "heldout"), here))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
+    return 0
+
+
+def cmd_show(registry: Registry, a: argparse.Namespace) -> int:
+    """Print one entry: what it is, its data, training, scores, limits and where it is."""
+    e = registry.resolve(a.ref)
+    where = registry.local_path(e, a.cache_dir)
+    print(f"{e.ref}  ({e.strategy}, --policy.type={e.policy_type})")
+    print(f"  {' '.join(e.summary.split())}")
+    print(
+        f"  data:     recipe {e.dataset['recipe']} (sha256 {e.dataset.get('recipe_sha256', '?')[:12]}…), "
+        f"{e.dataset['scenes']} scenes, {e.dataset['frames']:,} frames"
+    )
+    print(f"  training: {e.training['steps']} steps, {e.training['wall_time_s']} s on a 2-core CPU")
+    for s in e.scores:
+        print(
+            f"  {s.suite} ({s.motion_mode}): {s.gates_passed}/{s.gates_total} = {100 * s.rate:.2f} % "
+            f"(95 % {100 * s.ci95[0]:.1f}–{100 * s.ci95[1]:.1f} %)"
+        )
+    for limit in e.limits:
+        print(f"  limit:    {limit}")
+    print(f"  hub:      {e.hub_repo} @ {e.tag}")
+    print(f"  local:    {where if where else 'not here (fishbot-zoo pull ' + e.ref + ')'}")
+    return 0
+
+
+def cmd_path(registry: Registry, a: argparse.Namespace) -> int:
+    """Print the entry's folder (for ``--policy.path``), after checking its files' hashes."""
+    from fishbot.zoo.registry import check_files
+
+    e = registry.resolve(a.ref)
+    where = registry.local_path(e, a.cache_dir)
+    if where is None:
+        raise ZooError(f"{e.ref} is not on this machine; run fishbot-zoo pull {e.ref}")
+    check_files(e, where)
+    print(where)
+    return 0
+
+
+def cmd_verify(registry: Registry, a: argparse.Namespace) -> int:
+    """Verify the named entries (default: all); one line each; 1 if any fails."""
+    from fishbot.zoo.verify import verify_entry
+
+    entries = [registry.resolve(r) for r in a.refs] if a.refs else list(registry.entries)
+    failed = 0
+    for e in entries:
+        where = registry.local_path(e, a.cache_dir)
+        try:
+            if where is None:
+                raise ZooError(f"{e.ref} is not on this machine; run fishbot-zoo pull {e.ref}")
+            v = verify_entry(e, where, registry.zoo_dir, smoke=not a.no_smoke)
+        except ZooError as err:
+            failed += 1
+            print(f"FAIL {e.ref}: {err}")
+            continue
+        line = f"ok   {e.ref}: {len(e.files)} files match, strict load, "
+        line += f"reference actions within {v.max_action_error:.1e}"
+        if v.smoke:
+            s = v.smoke
+            line += (
+                f", smoke flight {s['gates_passed']}/{s['n_gates']} gates ({s['task']}, {s['wall_s']:.1f} s)"
+            )
+        print(line, flush=True)
+    print(f"{len(entries) - failed}/{len(entries)} entries verified")
+    return 1 if failed else 0
+
+
+def cmd_pull(registry: Registry, a: argparse.Namespace) -> int:
+    """Download an entry into the cache (verified) and print its folder."""
+    from fishbot.zoo.hub import pull
+
+    e = registry.resolve(a.ref)
+    print(pull(e, a.cache_dir, force=a.force))
+    return 0
+
+
+def cmd_push(registry: Registry, a: argparse.Namespace) -> int:
+    """Upload an entry from the clone and tag it; print the commit URL."""
+    from fishbot.zoo.hub import push
+
+    e = registry.resolve(a.ref)
+    folder = registry.folder(e)
+    if not folder.is_dir():
+        raise ZooError(f"{e.ref} has no folder {folder} to push")
+    print(push(e, folder, private=a.private))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``fishbot-zoo`` argument parser."""
+    p = argparse.ArgumentParser(
+        prog="fishbot-zoo", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument(
+        "--zoo_dir", type=Path, default=None, help="folder of registry.yaml (default: the clone's policies/)"
+    )
+    p.add_argument("--cache_dir", type=Path, default=None, help="where pulled entries go")
+    sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="every entry, a line each").set_defaults(fn=cmd_list)
+    for name, fn, text in (
+        ("show", cmd_show, "one entry in full"),
+        ("path", cmd_path, "the entry's local folder, for --policy.path"),
+    ):
+        q = sub.add_parser(name, help=text)
+        q.add_argument("ref", help="NAME or NAME@VERSION")
+        q.set_defaults(fn=fn)
+    q = sub.add_parser("verify", help="hashes, strict load, reference actions, a one-episode smoke flight")
+    q.add_argument("refs", nargs="*", help="entries (default: all)")
+    q.add_argument("--no_smoke", dest="no_smoke", action="store_true", help="skip the smoke flight")
+    q.set_defaults(fn=cmd_verify)
+    q = sub.add_parser("pull", help="download NAME@VERSION from the Hub into the cache, verified")
+    q.add_argument("ref")
+    q.add_argument("--force", action="store_true", help="download even if a verified copy is cached")
+    q.set_defaults(fn=cmd_pull)
+    q = sub.add_parser("push", help="upload NAME@VERSION to its Hub repo and tag it")
+    q.add_argument("ref")
+    q.add_argument("--private", action="store_true")
+    q.set_defaults(fn=cmd_push)
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point ``fishbot-zoo``."""
+    a = build_parser().parse_args(argv)
+    try:
+        registry = Registry.load(a.zoo_dir)
+        code = a.fn(registry, a)
+    except ZooError as e:
+        print(f"fishbot-zoo: {e}", file=sys.stderr)
+        sys.exit(2)
+    sys.exit(code)
+
+
+if __name__ == "__main__":
+    main()

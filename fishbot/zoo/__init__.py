@@ -1,0 +1,11 @@
+"""The model zoo: versioned pretrained fish policies, their registry, checks, cards and Hub transfer.
+
+``policies/registry.yaml`` is the one table of entries (:mod:`fishbot.zoo.registry`);
+:mod:`fishbot.zoo.verify` checks an entry (hashes, strict load, reference actions, a smoke flight);
+:mod:`fishbot.zoo.cards` writes the model cards; :mod:`fishbot.zoo.hub` pushes and pulls entries;
+``fishbot-zoo`` is the command line over all of it.
+"""
+
+from fishbot.zoo.registry import Registry, ZooEntry, ZooError
+
+__all__ = ["Registry", "ZooEntry", "ZooError"]

@@ -1,0 +1,823 @@
+# The model zoo's registry: one entry per (name, version), the one table of the zoo (fishbot.zoo).
+# People write name .. hub_repo and finetuning's description/commands/results; scripts/update_zoo.py
+# fills in scores, dataset.recipe_sha256, reference_actions, finetuning.runs and files, and generates
+# every entry's README.md (its model card) and policies/README.md from this file.
+entries:
+- name: cmvae
+  version: 0.1.0
+  policy_type: cmvae
+  strategy: BC_unc
+  summary: 'BC_unc: the cross-modal VAE (64x64 FPV image -> 10-d latent -> image and gate pose) with a behaviour-cloning
+    head on the latent mean, every loss term trained at once (joint schedule), on the 34-scene diverse recipe. Superseded
+    by 0.2.0 (broader data); kept loadable.'
+  dataset:
+    recipe: fishbot_diverse_train
+    repo_id: fishbot/diverse_train
+    scenes: 34
+    frames: 58564
+    commands:
+    - fishbot-record --recipe=fishbot_diverse_train --root=outputs/datasets/fishbot/diverse_train
+    recipe_sha256: 912df45163785e116957b422a2354c7eca7f87a38aa523f34227670d00af7f14
+  training:
+    steps: 3000
+    wall_time_s: 2277
+    commands:
+    - python scripts/train_policy.py --policy_type=cmvae --schedule=joint --steps=3000 \
+    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/cmvae_joint \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
+    notes: Step 3000 of a run started with --steps=5000 (constant learning rate, so it equals a 3000-step run; train_config.json
+      records 5000), chosen over step 1000 by the held-out suite's gate rate.
+  limits:
+  - Held-out random tracks and water pass about 75 % of gates; sharp curvature and unseen water are the failures.
+  - Trained in kinematic mode only; dynamic mode passes fewer gates.
+  hub_repo: fishbot/fishbot-cmvae
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 448
+    gates_total: 450
+    rate: 0.9955555555555555
+    ci95:
+    - 0.9839
+    - 0.9988
+    full_track_successes: 28
+    fish: 30
+    collisions: 128
+    source: docs/results/paper-kinematic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 448
+        gates_total: 450
+        rate: 0.9955555555555555
+        ci95:
+        - 0.9839
+        - 0.9988
+        full_track_successes: 28
+        fish: 30
+        collisions: 128
+  - suite: paper
+    motion_mode: dynamic
+    gates_passed: 332
+    gates_total: 450
+    rate: 0.7377777777777778
+    ci95:
+    - 0.6952
+    - 0.7763
+    full_track_successes: 16
+    fish: 30
+    collisions: 452
+    source: docs/results/paper-dynamic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 332
+        gates_total: 450
+        rate: 0.7377777777777778
+        ci95:
+        - 0.6952
+        - 0.7763
+        full_track_successes: 16
+        fish: 30
+        collisions: 452
+  - suite: heldout
+    motion_mode: kinematic
+    gates_passed: 269
+    gates_total: 360
+    rate: 0.7472222222222222
+    ci95:
+    - 0.6999
+    - 0.7893
+    full_track_successes: 16
+    fish: 35
+    collisions: 7
+    source: docs/results/heldout-kinematic/results.json
+    conditions:
+      clear_bright:
+        gates_passed: 47
+        gates_total: 50
+        rate: 0.94
+        ci95:
+        - 0.8378
+        - 0.9794
+        full_track_successes: 3
+        fish: 5
+        collisions: 0
+      dim:
+        gates_passed: 38
+        gates_total: 50
+        rate: 0.76
+        ci95:
+        - 0.6259
+        - 0.857
+        full_track_successes: 2
+        fish: 5
+        collisions: 1
+      large_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95:
+        - 0.9287
+        - 1.0
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      murky_green:
+        gates_passed: 20
+        gates_total: 50
+        rate: 0.4
+        ci95:
+        - 0.2761
+        - 0.5382
+        full_track_successes: 0
+        fish: 5
+        collisions: 2
+      small_gates:
+        gates_passed: 31
+        gates_total: 50
+        rate: 0.62
+        ci95:
+        - 0.4815
+        - 0.7414
+        full_track_successes: 0
+        fish: 5
+        collisions: 2
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95:
+        - 0.9287
+        - 1.0
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      tracks_sharp:
+        gates_passed: 33
+        gates_total: 60
+        rate: 0.55
+        ci95:
+        - 0.4249
+        - 0.6691
+        full_track_successes: 1
+        fish: 5
+        collisions: 2
+  reference_actions:
+  - - 1.13188
+    - -0.00759
+    - -0.002723
+    - 0.024106
+  - - 1.132892
+    - 0.015713
+    - -0.022912
+    - 0.050799
+  - - 1.142372
+    - -0.005263
+    - -0.03372
+    - 0.01237
+  - - 1.126423
+    - -0.012985
+    - -0.018391
+    - -0.136357
+  - - 1.139545
+    - -0.016806
+    - 0.009194
+    - 0.041958
+  - - 0.992719
+    - -0.053356
+    - 0.29184
+    - -0.0122
+  - - 1.139994
+    - 0.10717
+    - -0.13421
+    - 0.128018
+  - - 1.131043
+    - -0.003342
+    - 0.120322
+    - 0.059883
+  files:
+    README.md: 4d5f6a18ac1d2ac8d12330546f016628666af98d1d7a2d522d90e715670d53c5
+    config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
+    model.safetensors: 5b900a040413d8d2d4d983aaab8ea7040c999aaed7bd958ac630208256551353
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: 7ce64e3e565e4632983199a240f0bc6bf5ec85a4c9c576534580d4a83977310b
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: f02cd7df852adcfb8b22837d565c33f7acc23a7e62d4210d163463f41d574582
+    train_config.json: e29c7126dff345e61f88baec1252c2ea8aa5321045778d2fb665742758e7fa0f
+- name: cmvae
+  version: 0.2.0
+  policy_type: cmvae
+  strategy: BC_unc
+  summary: 'BC_unc: the cross-modal VAE (64x64 FPV image -> 10-d latent -> image and gate pose) with a behaviour-cloning
+    head on the latent mean, every loss term trained at once (joint schedule), on the 64-scene broad recipe whose
+    ranges cover the held-out suite''s conditions.'
+  dataset:
+    recipe: fishbot_broad_train
+    repo_id: fishbot/broad_train
+    scenes: 64
+    frames: 79009
+    commands:
+    - fishbot-record --recipe=fishbot_broad_train --root=outputs/datasets/fishbot/broad_train
+    recipe_sha256: c27c234fa8638064a4c081028198b32ca3642d667d621fb69d563e0654b319bf
+  training:
+    steps: 3000
+    wall_time_s: 1456
+    commands:
+    - python scripts/train_policy.py --policy_type=cmvae --schedule=joint --steps=5000 --save_freq=1000 \
+    - '  --dataset_root=outputs/datasets/fishbot/broad_train --output_dir=outputs/train/broad/cmvae_joint \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
+    notes: This is the run's step-3000 checkpoint (checkpoints/003000/pretrained_model; constant learning rate,
+      so it equals a 3000-step run; train_config.json records 5000). It was chosen over step 5000 (333/360) and
+      a DAgger round (293/360) by the held-out suite's gate rate (337/360); that suite served both to choose and
+      to report, so its held-out number is slightly optimistic.
+  limits:
+  - Sharp random tracks (curvature 0.09 rad/m, 12 gates) pass about 65 % of gates; after a hard turn the fish loses
+    the next gate and leaves the arena or stalls.
+  - The circle started from its centre (the single suite) passes 0 gates; the fish flies at the nearest visible
+    gate, which is the circle's last, instead of swinging onto the circle.
+  - Trained in kinematic mode only; dynamic mode passes 77.6 % on the paper suite.
+  hub_repo: fishbot/fishbot-cmvae
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 450
+    gates_total: 450
+    rate: 1.0
+    ci95:
+    - 0.9915
+    - 1.0
+    full_track_successes: 30
+    fish: 30
+    collisions: 101
+    source: docs/results/paper-kinematic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 450
+        gates_total: 450
+        rate: 1.0
+        ci95:
+        - 0.9915
+        - 1.0
+        full_track_successes: 30
+        fish: 30
+        collisions: 101
+  - suite: paper
+    motion_mode: dynamic
+    gates_passed: 349
+    gates_total: 450
+    rate: 0.7755555555555556
+    ci95:
+    - 0.7348
+    - 0.8117
+    full_track_successes: 22
+    fish: 30
+    collisions: 612
+    source: docs/results/paper-dynamic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 349
+        gates_total: 450
+        rate: 0.7755555555555556
+        ci95:
+        - 0.7348
+        - 0.8117
+        full_track_successes: 22
+        fish: 30
+        collisions: 612
+  - suite: heldout
+    motion_mode: kinematic
+    gates_passed: 337
+    gates_total: 360
+    rate: 0.9361111111111111
+    ci95:
+    - 0.906
+    - 0.9571
+    full_track_successes: 29
+    fish: 35
+    collisions: 11
+    source: docs/results/heldout-kinematic/results.json
+    conditions:
+      clear_bright:
+        gates_passed: 49
+        gates_total: 50
+        rate: 0.98
+        ci95:
+        - 0.895
+        - 0.9965
+        full_track_successes: 4
+        fish: 5
+        collisions: 3
+      dim:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95:
+        - 0.9287
+        - 1.0
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      large_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95:
+        - 0.9287
+        - 1.0
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      murky_green:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95:
+        - 0.9287
+        - 1.0
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      small_gates:
+        gates_passed: 48
+        gates_total: 50
+        rate: 0.96
+        ci95:
+        - 0.8654
+        - 0.989
+        full_track_successes: 3
+        fish: 5
+        collisions: 3
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95:
+        - 0.9287
+        - 1.0
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      tracks_sharp:
+        gates_passed: 40
+        gates_total: 60
+        rate: 0.6666666666666666
+        ci95:
+        - 0.5406
+        - 0.7727
+        full_track_successes: 2
+        fish: 5
+        collisions: 5
+  - suite: single
+    motion_mode: kinematic
+    gates_passed: 54
+    gates_total: 180
+    rate: 0.3
+    ci95:
+    - 0.2378
+    - 0.3706
+    full_track_successes: 6
+    fish: 9
+    collisions: 2
+    source: docs/results/single-kinematic/results.json
+    conditions:
+      circle:
+        gates_passed: 0
+        gates_total: 126
+        rate: 0.0
+        ci95:
+        - 0.0
+        - 0.0296
+        full_track_successes: 0
+        fish: 3
+        collisions: 2
+      s_curve:
+        gates_passed: 30
+        gates_total: 30
+        rate: 1.0
+        ci95:
+        - 0.8865
+        - 1.0
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+      straight:
+        gates_passed: 24
+        gates_total: 24
+        rate: 1.0
+        ci95:
+        - 0.862
+        - 1.0
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+  reference_actions:
+  - - 1.140559
+    - -0.000198
+    - 0.021877
+    - -0.003247
+  - - 1.139018
+    - 0.011368
+    - 0.033362
+    - 0.135347
+  - - 1.159561
+    - 0.011887
+    - 0.029195
+    - -0.039338
+  - - 1.097272
+    - -0.024741
+    - 0.002983
+    - -0.20099
+  - - 1.115247
+    - 0.003213
+    - 0.342064
+    - 0.070385
+  - - 1.002201
+    - -0.010786
+    - 0.332778
+    - -0.003377
+  - - 1.115645
+    - 0.039643
+    - -0.181696
+    - 0.093068
+  - - 1.144546
+    - -0.00201
+    - 0.140038
+    - 0.016684
+  files:
+    README.md: 96d070200cb9fc21684814edd115b2ea2c4c300b8b51ccd2ac9e3316f67691db
+    config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
+    model.safetensors: 14fbfb7800ecbe9b83a6fa456717df9609b2c7d0423c2e39cc95fa18cd4dd587
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: d92473768078bb0404301c6bcc1dccffa7dd122370e3cf3382dc1e4178eeef73
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: a23f81e4efc534f641916f57331a0d5aac7577004491cbb9ba1f8f145981e7f4
+    train_config.json: dffebcb4b79377d1f833ade5402de821dd5932952a0bc382d19a7e8f70795ffc
+- name: bc_con
+  version: 0.1.0
+  policy_type: cmvae
+  strategy: BC_con
+  summary: 'BC_con: the CM-VAE with the constrained gate decoder (latent dimensions 0-3 each decode one gate-pose
+    component, --policy.constrained=true) and the behaviour-cloning head on the latent mean, trained jointly on
+    the 34-scene diverse recipe.'
+  dataset:
+    recipe: fishbot_diverse_train
+    repo_id: fishbot/diverse_train
+    scenes: 34
+    frames: 58564
+    commands:
+    - fishbot-record --recipe=fishbot_diverse_train --root=outputs/datasets/fishbot/diverse_train
+    recipe_sha256: 912df45163785e116957b422a2354c7eca7f87a38aa523f34227670d00af7f14
+  training:
+    steps: 1000
+    wall_time_s: 1344
+    commands:
+    - python scripts/train_policy.py --policy_type=cmvae --schedule=joint --steps=1000 \
+    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_con \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100 --policy.constrained=true'
+    notes: Trained with OMP_NUM_THREADS=1 next to another training run.
+  limits:
+  - Not benchmarked on the held-out suite; expect it to fail where cmvae 0.1.0 fails (sharp tracks, unseen water).
+  - Trained in kinematic mode only.
+  hub_repo: fishbot/fishbot-bc_con
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 447
+    gates_total: 450
+    rate: 0.9933333333333333
+    ci95:
+    - 0.9806
+    - 0.9977
+    full_track_successes: 28
+    fish: 30
+    collisions: 134
+    source: docs/results/paper-kinematic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 447
+        gates_total: 450
+        rate: 0.9933333333333333
+        ci95:
+        - 0.9806
+        - 0.9977
+        full_track_successes: 28
+        fish: 30
+        collisions: 134
+  reference_actions:
+  - - 1.152694
+    - -0.008005
+    - 0.072663
+    - 0.017862
+  - - 1.164963
+    - -0.011807
+    - 0.019181
+    - 0.02612
+  - - 1.164926
+    - -0.012643
+    - 0.014778
+    - 0.016123
+  - - 1.169788
+    - -0.014064
+    - 0.052247
+    - -0.107028
+  - - 1.144999
+    - -0.012905
+    - 0.229795
+    - 0.014729
+  - - 1.030507
+    - -0.050209
+    - 0.421915
+    - -0.022502
+  - - 1.160221
+    - 0.087194
+    - -0.021139
+    - 0.101133
+  - - 1.14948
+    - -0.011841
+    - 0.170381
+    - 0.039982
+  files:
+    README.md: 96e9ec28c574a5e28f493142a1db24671c249add4eab3459955c2d5910663460
+    config.json: 1e30a4c2845bd93133dd086e35448a4c71e0e2511b04120929dc690dcafe9e1f
+    model.safetensors: c3fbb5265c9829b48abbd8793dfaed6d4d8d737f7d5d664e662e0d8eff5b0aae
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: 7ce64e3e565e4632983199a240f0bc6bf5ec85a4c9c576534580d4a83977310b
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: f02cd7df852adcfb8b22837d565c33f7acc23a7e62d4210d163463f41d574582
+    train_config.json: 6d77838a634cfbe855d5e4ab973243d912ad7c36ddcdb17eac99254db6c0a5c3
+- name: bc_reg
+  version: 0.1.0
+  policy_type: bc_reg
+  strategy: BC_reg
+  summary: 'BC_reg: the CM-VAE''s encoder trunk regresses the gate pose from the image and a behaviour-cloning head
+    maps the predicted pose to the command, trained jointly on the 34-scene diverse recipe.'
+  dataset:
+    recipe: fishbot_diverse_train
+    repo_id: fishbot/diverse_train
+    scenes: 34
+    frames: 58564
+    commands:
+    - fishbot-record --recipe=fishbot_diverse_train --root=outputs/datasets/fishbot/diverse_train
+    recipe_sha256: 912df45163785e116957b422a2354c7eca7f87a38aa523f34227670d00af7f14
+  training:
+    steps: 1000
+    wall_time_s: 340
+    commands:
+    - python scripts/train_policy.py --policy_type=bc_reg --schedule=joint --steps=1000 \
+    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_reg \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
+    notes: Trained with OMP_NUM_THREADS=1.
+  limits:
+  - The 4-number gate estimate is all the head sees; it clips gates and collides often (301 collisions on the paper
+    suite).
+  - Trained in kinematic mode only.
+  hub_repo: fishbot/fishbot-bc_reg
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 267
+    gates_total: 450
+    rate: 0.5933333333333334
+    ci95:
+    - 0.5473
+    - 0.6377
+    full_track_successes: 0
+    fish: 30
+    collisions: 301
+    source: docs/results/paper-kinematic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 267
+        gates_total: 450
+        rate: 0.5933333333333334
+        ci95:
+        - 0.5473
+        - 0.6377
+        full_track_successes: 0
+        fish: 30
+        collisions: 301
+  reference_actions:
+  - - 1.167257
+    - -0.007747
+    - 0.051221
+    - 0.043307
+  - - 1.172613
+    - 0.047154
+    - 0.005158
+    - 0.077374
+  - - 1.169682
+    - 0.021302
+    - -0.024443
+    - 0.039352
+  - - 1.155281
+    - -0.031452
+    - 0.004928
+    - -0.101147
+  - - 1.158841
+    - 0.043484
+    - 0.149492
+    - 0.086909
+  - - 1.168736
+    - 0.010091
+    - 0.22211
+    - 0.032633
+  - - 1.160886
+    - 0.050346
+    - -0.099856
+    - 0.078197
+  - - 1.168322
+    - -0.002696
+    - 0.105393
+    - 0.04798
+  files:
+    README.md: d1e8dab801d04dbd6dfd922bbf30319c1ca00c6ccd314559c870adceedb952a0
+    config.json: 9030f1d6d734807543e881cc23325b91a7dc069b2668e7dd2fc0ef47537f2a77
+    model.safetensors: feb35eda6019fce1309292d4bdd116acd9a486de464eb7b3c6109efecbdf27ff
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: 7ce64e3e565e4632983199a240f0bc6bf5ec85a4c9c576534580d4a83977310b
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: f02cd7df852adcfb8b22837d565c33f7acc23a7e62d4210d163463f41d574582
+    train_config.json: 5c35f66ee40a113257c8ff8493eee2bb91d906b17a415fa07ac82c53336aaa46
+- name: bc_img
+  version: 0.1.0
+  policy_type: bc_img
+  strategy: BC_img
+  summary: 'BC_img: the CM-VAE''s encoder and image decoder without the gate-pose loss (a plain VAE) with the behaviour-cloning
+    head on the latent mean, trained jointly on the 34-scene diverse recipe.'
+  dataset:
+    recipe: fishbot_diverse_train
+    repo_id: fishbot/diverse_train
+    scenes: 34
+    frames: 58564
+    commands:
+    - fishbot-record --recipe=fishbot_diverse_train --root=outputs/datasets/fishbot/diverse_train
+    recipe_sha256: 912df45163785e116957b422a2354c7eca7f87a38aa523f34227670d00af7f14
+  training:
+    steps: 1000
+    wall_time_s: 1336
+    commands:
+    - python scripts/train_policy.py --policy_type=bc_img --schedule=joint --steps=1000 \
+    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_img \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
+    notes: Trained with OMP_NUM_THREADS=1 next to another training run.
+  limits:
+  - Not benchmarked on the held-out suite.
+  - Trained in kinematic mode only.
+  hub_repo: fishbot/fishbot-bc_img
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 448
+    gates_total: 450
+    rate: 0.9955555555555555
+    ci95:
+    - 0.9839
+    - 0.9988
+    full_track_successes: 29
+    fish: 30
+    collisions: 96
+    source: docs/results/paper-kinematic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 448
+        gates_total: 450
+        rate: 0.9955555555555555
+        ci95:
+        - 0.9839
+        - 0.9988
+        full_track_successes: 29
+        fish: 30
+        collisions: 96
+  reference_actions:
+  - - 1.157867
+    - -0.010252
+    - 0.100831
+    - 0.011041
+  - - 1.164494
+    - -0.007903
+    - 0.043455
+    - 0.058622
+  - - 1.165106
+    - -0.014019
+    - 0.04147
+    - 7.0e-05
+  - - 1.14727
+    - -0.047781
+    - 0.029318
+    - -0.085235
+  - - 1.151037
+    - -0.011246
+    - 0.228089
+    - 0.015501
+  - - 0.867985
+    - 0.012209
+    - 0.283084
+    - -0.07253
+  - - 1.170344
+    - 0.044932
+    - -0.018584
+    - 0.068202
+  - - 1.173942
+    - -0.007031
+    - 0.167816
+    - 0.021604
+  files:
+    README.md: 3007324af3a1bafdbe8ac45b7752d36f247604c2ea856969e3b5b30fec9ed155
+    config.json: b0b07631497936b54b7269e5ebed35cb9fde6dc0b226eb1b74ddba54181587b4
+    model.safetensors: 49ab8cb0e61af1ef689f71aa00c73fda78b82d6560b04495cfc478fbc54adc33
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: 7ce64e3e565e4632983199a240f0bc6bf5ec85a4c9c576534580d4a83977310b
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: f02cd7df852adcfb8b22837d565c33f7acc23a7e62d4210d163463f41d574582
+    train_config.json: 427bc9cdaffaade4bbf7ccdf2a4049408bbf37af2b923319d95c04a8f2481758
+- name: bc_full
+  version: 0.1.0
+  policy_type: bc_full
+  strategy: BC_full
+  summary: 'BC_full: one end-to-end network from the image to the command (no representation loss), trained on the
+    34-scene diverse recipe.'
+  dataset:
+    recipe: fishbot_diverse_train
+    repo_id: fishbot/diverse_train
+    scenes: 34
+    frames: 58564
+    commands:
+    - fishbot-record --recipe=fishbot_diverse_train --root=outputs/datasets/fishbot/diverse_train
+    recipe_sha256: 912df45163785e116957b422a2354c7eca7f87a38aa523f34227670d00af7f14
+  training:
+    steps: 2000
+    wall_time_s: 528
+    commands:
+    - python scripts/train_policy.py --policy_type=bc_full --steps=2000 \
+    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_full \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
+    notes: Trained with OMP_NUM_THREADS=1 next to a benchmark run.
+  limits:
+  - Not benchmarked on the held-out suite.
+  - Trained in kinematic mode only.
+  hub_repo: fishbot/fishbot-bc_full
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 450
+    gates_total: 450
+    rate: 1.0
+    ci95:
+    - 0.9915
+    - 1.0
+    full_track_successes: 30
+    fish: 30
+    collisions: 151
+    source: docs/results/paper-kinematic/results.json
+    conditions:
+      noisy_s_curve:
+        gates_passed: 450
+        gates_total: 450
+        rate: 1.0
+        ci95:
+        - 0.9915
+        - 1.0
+        full_track_successes: 30
+        fish: 30
+        collisions: 151
+  reference_actions:
+  - - 1.146639
+    - 0.003589
+    - 0.040967
+    - 0.037555
+  - - 1.135329
+    - 0.007577
+    - 0.027424
+    - 0.180141
+  - - 1.195893
+    - 0.00115
+    - -0.051738
+    - -0.002543
+  - - 1.160102
+    - -0.020943
+    - 0.015261
+    - -0.240971
+  - - 1.148016
+    - 0.000396
+    - 0.216627
+    - 0.046125
+  - - 1.082775
+    - -0.015282
+    - 0.315586
+    - -0.019857
+  - - 1.098728
+    - 0.164992
+    - -0.12969
+    - 0.088375
+  - - 1.177467
+    - 0.010857
+    - 0.113472
+    - 0.083159
+  files:
+    README.md: df0f037a000ca132e4a95e8af9cd294bf98331a5c234e9eb4055778bdd05f6c8
+    config.json: 08494f870ce7257a894445baf545890d0c8add92a1dbf11f49a82d3c510e05b2
+    model.safetensors: 44a75cebe782b917029292e93137a9528605ef8c51a5b410636c7979251c2318
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: 7ce64e3e565e4632983199a240f0bc6bf5ec85a4c9c576534580d4a83977310b
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: f02cd7df852adcfb8b22837d565c33f7acc23a7e62d4210d163463f41d574582
+    train_config.json: c6d67bdd931d11e220328cb13c42ee14d1779adb8d035dce0d2f9e31c7bee4ae
