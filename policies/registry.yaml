@@ -1,6 +1,6 @@
 # The model zoo's registry: one entry per (name, version), the one table of the zoo (fishbot.zoo).
 # People write name .. hub_repo and finetuning's description/commands/results; scripts/update_zoo.py
-# fills in scores, dataset.recipe_sha256, reference_actions, finetuning.runs and files, and generates
+# fills in scores, dataset.recipe_sha256, reference_actions, finetuning.suites and files, and generates
 # every entry's README.md (its model card) and policies/README.md from this file.
 entries:
 - name: cmvae
@@ -37,55 +37,29 @@ entries:
     gates_passed: 448
     gates_total: 450
     rate: 0.9955555555555555
-    ci95:
-    - 0.9839
-    - 0.9988
+    ci95: [0.9839, 0.9988]
     full_track_successes: 28
     fish: 30
     collisions: 128
     source: docs/results/paper-kinematic/results.json
-    conditions:
-      noisy_s_curve:
-        gates_passed: 448
-        gates_total: 450
-        rate: 0.9955555555555555
-        ci95:
-        - 0.9839
-        - 0.9988
-        full_track_successes: 28
-        fish: 30
-        collisions: 128
+    conditions: {}
   - suite: paper
     motion_mode: dynamic
     gates_passed: 332
     gates_total: 450
     rate: 0.7377777777777778
-    ci95:
-    - 0.6952
-    - 0.7763
+    ci95: [0.6952, 0.7763]
     full_track_successes: 16
     fish: 30
     collisions: 452
     source: docs/results/paper-dynamic/results.json
-    conditions:
-      noisy_s_curve:
-        gates_passed: 332
-        gates_total: 450
-        rate: 0.7377777777777778
-        ci95:
-        - 0.6952
-        - 0.7763
-        full_track_successes: 16
-        fish: 30
-        collisions: 452
+    conditions: {}
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 269
     gates_total: 360
     rate: 0.7472222222222222
-    ci95:
-    - 0.6999
-    - 0.7893
+    ci95: [0.6999, 0.7893]
     full_track_successes: 16
     fish: 35
     collisions: 7
@@ -95,9 +69,7 @@ entries:
         gates_passed: 47
         gates_total: 50
         rate: 0.94
-        ci95:
-        - 0.8378
-        - 0.9794
+        ci95: [0.8378, 0.9794]
         full_track_successes: 3
         fish: 5
         collisions: 0
@@ -105,9 +77,7 @@ entries:
         gates_passed: 38
         gates_total: 50
         rate: 0.76
-        ci95:
-        - 0.6259
-        - 0.857
+        ci95: [0.6259, 0.857]
         full_track_successes: 2
         fish: 5
         collisions: 1
@@ -115,9 +85,7 @@ entries:
         gates_passed: 50
         gates_total: 50
         rate: 1.0
-        ci95:
-        - 0.9287
-        - 1.0
+        ci95: [0.9287, 1.0]
         full_track_successes: 5
         fish: 5
         collisions: 0
@@ -125,9 +93,7 @@ entries:
         gates_passed: 20
         gates_total: 50
         rate: 0.4
-        ci95:
-        - 0.2761
-        - 0.5382
+        ci95: [0.2761, 0.5382]
         full_track_successes: 0
         fish: 5
         collisions: 2
@@ -135,9 +101,7 @@ entries:
         gates_passed: 31
         gates_total: 50
         rate: 0.62
-        ci95:
-        - 0.4815
-        - 0.7414
+        ci95: [0.4815, 0.7414]
         full_track_successes: 0
         fish: 5
         collisions: 2
@@ -145,9 +109,7 @@ entries:
         gates_passed: 50
         gates_total: 50
         rate: 1.0
-        ci95:
-        - 0.9287
-        - 1.0
+        ci95: [0.9287, 1.0]
         full_track_successes: 5
         fish: 5
         collisions: 0
@@ -155,45 +117,19 @@ entries:
         gates_passed: 33
         gates_total: 60
         rate: 0.55
-        ci95:
-        - 0.4249
-        - 0.6691
+        ci95: [0.4249, 0.6691]
         full_track_successes: 1
         fish: 5
         collisions: 2
   reference_actions:
-  - - 1.13188
-    - -0.00759
-    - -0.002723
-    - 0.024106
-  - - 1.132892
-    - 0.015713
-    - -0.022912
-    - 0.050799
-  - - 1.142372
-    - -0.005263
-    - -0.03372
-    - 0.01237
-  - - 1.126423
-    - -0.012985
-    - -0.018391
-    - -0.136357
-  - - 1.139545
-    - -0.016806
-    - 0.009194
-    - 0.041958
-  - - 0.992719
-    - -0.053356
-    - 0.29184
-    - -0.0122
-  - - 1.139994
-    - 0.10717
-    - -0.13421
-    - 0.128018
-  - - 1.131043
-    - -0.003342
-    - 0.120322
-    - 0.059883
+  - [1.13188, -0.00759, -0.002723, 0.024106]
+  - [1.132892, 0.015713, -0.022912, 0.050799]
+  - [1.142372, -0.005263, -0.03372, 0.01237]
+  - [1.126423, -0.012985, -0.018391, -0.136357]
+  - [1.139545, -0.016806, 0.009194, 0.041958]
+  - [0.992719, -0.053356, 0.29184, -0.0122]
+  - [1.139994, 0.10717, -0.13421, 0.128018]
+  - [1.131043, -0.003342, 0.120322, 0.059883]
   files:
     README.md: 4d5f6a18ac1d2ac8d12330546f016628666af98d1d7a2d522d90e715670d53c5
     config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
@@ -236,61 +172,82 @@ entries:
     gate, which is the circle's last, instead of swinging onto the circle.
   - Trained in kinematic mode only; dynamic mode passes 77.6 % on the paper suite.
   hub_repo: fishbot/fishbot-cmvae
+  finetuning:
+    description: 'Fine-tuning this entry with the stock lerobot-train --policy.path on fishbot_sharp_train (30 scenes:
+      24 sharp 12-gate random tracks, 6 circle starts; 66,195 frames), 1500 steps, against the same policy type
+      trained from scratch on the same data with the same steps, on the sharp suite (10 new sharp tracks and the
+      circle from its centre) and the held-out suite. Fine-tuning learns the circle start (1/126 -> 84/126 gates;
+      scratch 2/126) and beats scratch everywhere, but it forgets: on the held-out suite it falls from 93.6 % to
+      53.3 %, and on the sharp tracks themselves from 95/120 to 34/120, because it now loops left as on the circle.
+      Mixing the new data with fishbot_broad_train keeps most of the held-out rate (88.9 %) but no longer learns
+      the circle (3/126); see docs/results.md.'
+    commands:
+    - python scripts/finetune_experiment.py --entry=cmvae@0.2.0 \
+    - '  --dataset_root outputs/datasets/fishbot/sharp_train --steps=1500 --suites sharp heldout \'
+    - '  --output_dir=outputs/finetune/sharp -- --policy.device=cpu --num_workers=1 --log_freq=100'
+    results: docs/results/finetune-sharp/results.json
+    suites:
+      sharp:
+        before:
+          gates_passed: 96
+          gates_total: 246
+          rate: 0.3902439024390244
+          ci95: [0.3314, 0.4524]
+        finetuned:
+          gates_passed: 118
+          gates_total: 246
+          rate: 0.4796747967479675
+          ci95: [0.418, 0.5419]
+        scratch:
+          gates_passed: 31
+          gates_total: 246
+          rate: 0.12601626016260162
+          ci95: [0.0902, 0.1733]
+      heldout:
+        before:
+          gates_passed: 337
+          gates_total: 360
+          rate: 0.9361111111111111
+          ci95: [0.906, 0.9571]
+        finetuned:
+          gates_passed: 192
+          gates_total: 360
+          rate: 0.5333333333333333
+          ci95: [0.4817, 0.5842]
+        scratch:
+          gates_passed: 138
+          gates_total: 360
+          rate: 0.38333333333333336
+          ci95: [0.3346, 0.4345]
   scores:
   - suite: paper
     motion_mode: kinematic
     gates_passed: 450
     gates_total: 450
     rate: 1.0
-    ci95:
-    - 0.9915
-    - 1.0
+    ci95: [0.9915, 1.0]
     full_track_successes: 30
     fish: 30
     collisions: 101
     source: docs/results/paper-kinematic/results.json
-    conditions:
-      noisy_s_curve:
-        gates_passed: 450
-        gates_total: 450
-        rate: 1.0
-        ci95:
-        - 0.9915
-        - 1.0
-        full_track_successes: 30
-        fish: 30
-        collisions: 101
+    conditions: {}
   - suite: paper
     motion_mode: dynamic
     gates_passed: 349
     gates_total: 450
     rate: 0.7755555555555556
-    ci95:
-    - 0.7348
-    - 0.8117
+    ci95: [0.7348, 0.8117]
     full_track_successes: 22
     fish: 30
     collisions: 612
     source: docs/results/paper-dynamic/results.json
-    conditions:
-      noisy_s_curve:
-        gates_passed: 349
-        gates_total: 450
-        rate: 0.7755555555555556
-        ci95:
-        - 0.7348
-        - 0.8117
-        full_track_successes: 22
-        fish: 30
-        collisions: 612
+    conditions: {}
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 337
     gates_total: 360
     rate: 0.9361111111111111
-    ci95:
-    - 0.906
-    - 0.9571
+    ci95: [0.906, 0.9571]
     full_track_successes: 29
     fish: 35
     collisions: 11
@@ -300,9 +257,7 @@ entries:
         gates_passed: 49
         gates_total: 50
         rate: 0.98
-        ci95:
-        - 0.895
-        - 0.9965
+        ci95: [0.895, 0.9965]
         full_track_successes: 4
         fish: 5
         collisions: 3
@@ -310,9 +265,7 @@ entries:
         gates_passed: 50
         gates_total: 50
         rate: 1.0
-        ci95:
-        - 0.9287
-        - 1.0
+        ci95: [0.9287, 1.0]
         full_track_successes: 5
         fish: 5
         collisions: 0
@@ -320,9 +273,7 @@ entries:
         gates_passed: 50
         gates_total: 50
         rate: 1.0
-        ci95:
-        - 0.9287
-        - 1.0
+        ci95: [0.9287, 1.0]
         full_track_successes: 5
         fish: 5
         collisions: 0
@@ -330,9 +281,7 @@ entries:
         gates_passed: 50
         gates_total: 50
         rate: 1.0
-        ci95:
-        - 0.9287
-        - 1.0
+        ci95: [0.9287, 1.0]
         full_track_successes: 5
         fish: 5
         collisions: 0
@@ -340,9 +289,7 @@ entries:
         gates_passed: 48
         gates_total: 50
         rate: 0.96
-        ci95:
-        - 0.8654
-        - 0.989
+        ci95: [0.8654, 0.989]
         full_track_successes: 3
         fish: 5
         collisions: 3
@@ -350,9 +297,7 @@ entries:
         gates_passed: 50
         gates_total: 50
         rate: 1.0
-        ci95:
-        - 0.9287
-        - 1.0
+        ci95: [0.9287, 1.0]
         full_track_successes: 5
         fish: 5
         collisions: 0
@@ -360,9 +305,7 @@ entries:
         gates_passed: 40
         gates_total: 60
         rate: 0.6666666666666666
-        ci95:
-        - 0.5406
-        - 0.7727
+        ci95: [0.5406, 0.7727]
         full_track_successes: 2
         fish: 5
         collisions: 5
@@ -371,9 +314,7 @@ entries:
     gates_passed: 54
     gates_total: 180
     rate: 0.3
-    ci95:
-    - 0.2378
-    - 0.3706
+    ci95: [0.2378, 0.3706]
     full_track_successes: 6
     fish: 9
     collisions: 2
@@ -383,9 +324,7 @@ entries:
         gates_passed: 0
         gates_total: 126
         rate: 0.0
-        ci95:
-        - 0.0
-        - 0.0296
+        ci95: [0.0, 0.0296]
         full_track_successes: 0
         fish: 3
         collisions: 2
@@ -393,9 +332,7 @@ entries:
         gates_passed: 30
         gates_total: 30
         rate: 1.0
-        ci95:
-        - 0.8865
-        - 1.0
+        ci95: [0.8865, 1.0]
         full_track_successes: 3
         fish: 3
         collisions: 0
@@ -403,47 +340,21 @@ entries:
         gates_passed: 24
         gates_total: 24
         rate: 1.0
-        ci95:
-        - 0.862
-        - 1.0
+        ci95: [0.862, 1.0]
         full_track_successes: 3
         fish: 3
         collisions: 0
   reference_actions:
-  - - 1.140559
-    - -0.000198
-    - 0.021877
-    - -0.003247
-  - - 1.139018
-    - 0.011368
-    - 0.033362
-    - 0.135347
-  - - 1.159561
-    - 0.011887
-    - 0.029195
-    - -0.039338
-  - - 1.097272
-    - -0.024741
-    - 0.002983
-    - -0.20099
-  - - 1.115247
-    - 0.003213
-    - 0.342064
-    - 0.070385
-  - - 1.002201
-    - -0.010786
-    - 0.332778
-    - -0.003377
-  - - 1.115645
-    - 0.039643
-    - -0.181696
-    - 0.093068
-  - - 1.144546
-    - -0.00201
-    - 0.140038
-    - 0.016684
+  - [1.140559, -0.000198, 0.021877, -0.003247]
+  - [1.139018, 0.011368, 0.033362, 0.135347]
+  - [1.159561, 0.011887, 0.029195, -0.039338]
+  - [1.097272, -0.024741, 0.002983, -0.20099]
+  - [1.115247, 0.003213, 0.342064, 0.070385]
+  - [1.002201, -0.010786, 0.332778, -0.003377]
+  - [1.115645, 0.039643, -0.181696, 0.093068]
+  - [1.144546, -0.00201, 0.140038, 0.016684]
   files:
-    README.md: 96d070200cb9fc21684814edd115b2ea2c4c300b8b51ccd2ac9e3316f67691db
+    README.md: 5536cedcef72061b703f9c50a6b130c6e6238f66c12b621803270373ff3a10f3
     config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
     model.safetensors: 14fbfb7800ecbe9b83a6fa456717df9609b2c7d0423c2e39cc95fa18cd4dd587
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -475,7 +386,7 @@ entries:
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100 --policy.constrained=true'
     notes: Trained with OMP_NUM_THREADS=1 next to another training run.
   limits:
-  - Not benchmarked on the held-out suite; expect it to fail where cmvae 0.1.0 fails (sharp tracks, unseen water).
+  - 'Held-out suite: 71.4 %; murky green water (16/50), sharp tracks (23/60) and small gates (34/50) are the failures.'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_con
   scores:
@@ -484,59 +395,90 @@ entries:
     gates_passed: 447
     gates_total: 450
     rate: 0.9933333333333333
-    ci95:
-    - 0.9806
-    - 0.9977
+    ci95: [0.9806, 0.9977]
     full_track_successes: 28
     fish: 30
     collisions: 134
     source: docs/results/paper-kinematic/results.json
+    conditions: {}
+  - suite: heldout
+    motion_mode: kinematic
+    gates_passed: 257
+    gates_total: 360
+    rate: 0.7138888888888889
+    ci95: [0.6651, 0.7581]
+    full_track_successes: 15
+    fish: 35
+    collisions: 15
+    source: docs/results/heldout-baselines/results.json
     conditions:
-      noisy_s_curve:
-        gates_passed: 447
-        gates_total: 450
-        rate: 0.9933333333333333
-        ci95:
-        - 0.9806
-        - 0.9977
-        full_track_successes: 28
-        fish: 30
-        collisions: 134
+      clear_bright:
+        gates_passed: 43
+        gates_total: 50
+        rate: 0.86
+        ci95: [0.7381, 0.9305]
+        full_track_successes: 2
+        fish: 5
+        collisions: 1
+      dim:
+        gates_passed: 41
+        gates_total: 50
+        rate: 0.82
+        ci95: [0.692, 0.9023]
+        full_track_successes: 3
+        fish: 5
+        collisions: 1
+      large_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      murky_green:
+        gates_passed: 16
+        gates_total: 50
+        rate: 0.32
+        ci95: [0.2076, 0.4581]
+        full_track_successes: 0
+        fish: 5
+        collisions: 3
+      small_gates:
+        gates_passed: 34
+        gates_total: 50
+        rate: 0.68
+        ci95: [0.5419, 0.7924]
+        full_track_successes: 0
+        fish: 5
+        collisions: 7
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      tracks_sharp:
+        gates_passed: 23
+        gates_total: 60
+        rate: 0.38333333333333336
+        ci95: [0.2709, 0.5098]
+        full_track_successes: 0
+        fish: 5
+        collisions: 3
   reference_actions:
-  - - 1.152694
-    - -0.008005
-    - 0.072663
-    - 0.017862
-  - - 1.164963
-    - -0.011807
-    - 0.019181
-    - 0.02612
-  - - 1.164926
-    - -0.012643
-    - 0.014778
-    - 0.016123
-  - - 1.169788
-    - -0.014064
-    - 0.052247
-    - -0.107028
-  - - 1.144999
-    - -0.012905
-    - 0.229795
-    - 0.014729
-  - - 1.030507
-    - -0.050209
-    - 0.421915
-    - -0.022502
-  - - 1.160221
-    - 0.087194
-    - -0.021139
-    - 0.101133
-  - - 1.14948
-    - -0.011841
-    - 0.170381
-    - 0.039982
+  - [1.152694, -0.008005, 0.072663, 0.017862]
+  - [1.164963, -0.011807, 0.019181, 0.02612]
+  - [1.164926, -0.012643, 0.014778, 0.016123]
+  - [1.169788, -0.014064, 0.052247, -0.107028]
+  - [1.144999, -0.012905, 0.229795, 0.014729]
+  - [1.030507, -0.050209, 0.421915, -0.022502]
+  - [1.160221, 0.087194, -0.021139, 0.101133]
+  - [1.14948, -0.011841, 0.170381, 0.039982]
   files:
-    README.md: 96e9ec28c574a5e28f493142a1db24671c249add4eab3459955c2d5910663460
+    README.md: 82d69e233cf23a9cccdff05153cd007cfe6c18fc18c0fe472c5ab028b169f37b
     config.json: 1e30a4c2845bd93133dd086e35448a4c71e0e2511b04120929dc690dcafe9e1f
     model.safetensors: c3fbb5265c9829b48abbd8793dfaed6d4d8d737f7d5d664e662e0d8eff5b0aae
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -569,6 +511,7 @@ entries:
   limits:
   - The 4-number gate estimate is all the head sees; it clips gates and collides often (301 collisions on the paper
     suite).
+  - 'Held-out suite: 54.7 %; it fails in every condition but the large gates (46/50).'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_reg
   scores:
@@ -577,59 +520,90 @@ entries:
     gates_passed: 267
     gates_total: 450
     rate: 0.5933333333333334
-    ci95:
-    - 0.5473
-    - 0.6377
+    ci95: [0.5473, 0.6377]
     full_track_successes: 0
     fish: 30
     collisions: 301
     source: docs/results/paper-kinematic/results.json
+    conditions: {}
+  - suite: heldout
+    motion_mode: kinematic
+    gates_passed: 197
+    gates_total: 360
+    rate: 0.5472222222222223
+    ci95: [0.4956, 0.5979]
+    full_track_successes: 2
+    fish: 35
+    collisions: 53
+    source: docs/results/heldout-baselines/results.json
     conditions:
-      noisy_s_curve:
-        gates_passed: 267
-        gates_total: 450
-        rate: 0.5933333333333334
-        ci95:
-        - 0.5473
-        - 0.6377
+      clear_bright:
+        gates_passed: 31
+        gates_total: 50
+        rate: 0.62
+        ci95: [0.4815, 0.7414]
         full_track_successes: 0
-        fish: 30
-        collisions: 301
+        fish: 5
+        collisions: 12
+      dim:
+        gates_passed: 20
+        gates_total: 50
+        rate: 0.4
+        ci95: [0.2761, 0.5382]
+        full_track_successes: 0
+        fish: 5
+        collisions: 3
+      large_gates:
+        gates_passed: 46
+        gates_total: 50
+        rate: 0.92
+        ci95: [0.8116, 0.9685]
+        full_track_successes: 2
+        fish: 5
+        collisions: 6
+      murky_green:
+        gates_passed: 18
+        gates_total: 50
+        rate: 0.36
+        ci95: [0.2414, 0.4986]
+        full_track_successes: 0
+        fish: 5
+        collisions: 2
+      small_gates:
+        gates_passed: 30
+        gates_total: 50
+        rate: 0.6
+        ci95: [0.4618, 0.7239]
+        full_track_successes: 0
+        fish: 5
+        collisions: 8
+      tracks_gentle:
+        gates_passed: 34
+        gates_total: 50
+        rate: 0.68
+        ci95: [0.5419, 0.7924]
+        full_track_successes: 0
+        fish: 5
+        collisions: 16
+      tracks_sharp:
+        gates_passed: 18
+        gates_total: 60
+        rate: 0.3
+        ci95: [0.199, 0.4251]
+        full_track_successes: 0
+        fish: 5
+        collisions: 6
   reference_actions:
-  - - 1.167257
-    - -0.007747
-    - 0.051221
-    - 0.043307
-  - - 1.172613
-    - 0.047154
-    - 0.005158
-    - 0.077374
-  - - 1.169682
-    - 0.021302
-    - -0.024443
-    - 0.039352
-  - - 1.155281
-    - -0.031452
-    - 0.004928
-    - -0.101147
-  - - 1.158841
-    - 0.043484
-    - 0.149492
-    - 0.086909
-  - - 1.168736
-    - 0.010091
-    - 0.22211
-    - 0.032633
-  - - 1.160886
-    - 0.050346
-    - -0.099856
-    - 0.078197
-  - - 1.168322
-    - -0.002696
-    - 0.105393
-    - 0.04798
+  - [1.167257, -0.007747, 0.051221, 0.043307]
+  - [1.172613, 0.047154, 0.005158, 0.077374]
+  - [1.169682, 0.021302, -0.024443, 0.039352]
+  - [1.155281, -0.031452, 0.004928, -0.101147]
+  - [1.158841, 0.043484, 0.149492, 0.086909]
+  - [1.168736, 0.010091, 0.22211, 0.032633]
+  - [1.160886, 0.050346, -0.099856, 0.078197]
+  - [1.168322, -0.002696, 0.105393, 0.04798]
   files:
-    README.md: d1e8dab801d04dbd6dfd922bbf30319c1ca00c6ccd314559c870adceedb952a0
+    README.md: e6f98d899066f75773236670256a58d74ea2a5bbdb252f693a24952df34fcb77
     config.json: 9030f1d6d734807543e881cc23325b91a7dc069b2668e7dd2fc0ef47537f2a77
     model.safetensors: feb35eda6019fce1309292d4bdd116acd9a486de464eb7b3c6109efecbdf27ff
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -660,7 +634,7 @@ entries:
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: Trained with OMP_NUM_THREADS=1 next to another training run.
   limits:
-  - Not benchmarked on the held-out suite.
+  - 'Held-out suite: 68.1 %; sharp tracks (17/60), murky green water (19/50) and small gates (26/50) are the failures.'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_img
   scores:
@@ -669,59 +643,90 @@ entries:
     gates_passed: 448
     gates_total: 450
     rate: 0.9955555555555555
-    ci95:
-    - 0.9839
-    - 0.9988
+    ci95: [0.9839, 0.9988]
     full_track_successes: 29
     fish: 30
     collisions: 96
     source: docs/results/paper-kinematic/results.json
+    conditions: {}
+  - suite: heldout
+    motion_mode: kinematic
+    gates_passed: 245
+    gates_total: 360
+    rate: 0.6805555555555556
+    ci95: [0.6307, 0.7266]
+    full_track_successes: 15
+    fish: 35
+    collisions: 11
+    source: docs/results/heldout-baselines/results.json
     conditions:
-      noisy_s_curve:
-        gates_passed: 448
-        gates_total: 450
-        rate: 0.9955555555555555
-        ci95:
-        - 0.9839
-        - 0.9988
-        full_track_successes: 29
-        fish: 30
-        collisions: 96
+      clear_bright:
+        gates_passed: 42
+        gates_total: 50
+        rate: 0.84
+        ci95: [0.7149, 0.9166]
+        full_track_successes: 2
+        fish: 5
+        collisions: 2
+      dim:
+        gates_passed: 41
+        gates_total: 50
+        rate: 0.82
+        ci95: [0.692, 0.9023]
+        full_track_successes: 3
+        fish: 5
+        collisions: 0
+      large_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      murky_green:
+        gates_passed: 19
+        gates_total: 50
+        rate: 0.38
+        ci95: [0.2586, 0.5185]
+        full_track_successes: 0
+        fish: 5
+        collisions: 2
+      small_gates:
+        gates_passed: 26
+        gates_total: 50
+        rate: 0.52
+        ci95: [0.3851, 0.652]
+        full_track_successes: 0
+        fish: 5
+        collisions: 4
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      tracks_sharp:
+        gates_passed: 17
+        gates_total: 60
+        rate: 0.2833333333333333
+        ci95: [0.1851, 0.4077]
+        full_track_successes: 0
+        fish: 5
+        collisions: 3
   reference_actions:
-  - - 1.157867
-    - -0.010252
-    - 0.100831
-    - 0.011041
-  - - 1.164494
-    - -0.007903
-    - 0.043455
-    - 0.058622
-  - - 1.165106
-    - -0.014019
-    - 0.04147
-    - 7.0e-05
-  - - 1.14727
-    - -0.047781
-    - 0.029318
-    - -0.085235
-  - - 1.151037
-    - -0.011246
-    - 0.228089
-    - 0.015501
-  - - 0.867985
-    - 0.012209
-    - 0.283084
-    - -0.07253
-  - - 1.170344
-    - 0.044932
-    - -0.018584
-    - 0.068202
-  - - 1.173942
-    - -0.007031
-    - 0.167816
-    - 0.021604
+  - [1.157867, -0.010252, 0.100831, 0.011041]
+  - [1.164494, -0.007903, 0.043455, 0.058622]
+  - [1.165106, -0.014019, 0.04147, 7.0e-05]
+  - [1.14727, -0.047781, 0.029318, -0.085235]
+  - [1.151037, -0.011246, 0.228089, 0.015501]
+  - [0.867985, 0.012209, 0.283084, -0.07253]
+  - [1.170344, 0.044932, -0.018584, 0.068202]
+  - [1.173942, -0.007031, 0.167816, 0.021604]
   files:
-    README.md: 3007324af3a1bafdbe8ac45b7752d36f247604c2ea856969e3b5b30fec9ed155
+    README.md: 8d6d41e2679334583e39efcd406603032a834445b9d130db7ea4e09a79f11940
     config.json: b0b07631497936b54b7269e5ebed35cb9fde6dc0b226eb1b74ddba54181587b4
     model.safetensors: 49ab8cb0e61af1ef689f71aa00c73fda78b82d6560b04495cfc478fbc54adc33
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -752,7 +757,8 @@ entries:
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: Trained with OMP_NUM_THREADS=1 next to a benchmark run.
   limits:
-  - Not benchmarked on the held-out suite.
+  - 'Held-out suite: 86.4 %; small gates (38/50), sharp tracks (40/60), murky green water (41/50) and dim light
+    (42/50) cost the most.'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_full
   scores:
@@ -761,59 +767,90 @@ entries:
     gates_passed: 450
     gates_total: 450
     rate: 1.0
-    ci95:
-    - 0.9915
-    - 1.0
+    ci95: [0.9915, 1.0]
     full_track_successes: 30
     fish: 30
     collisions: 151
     source: docs/results/paper-kinematic/results.json
+    conditions: {}
+  - suite: heldout
+    motion_mode: kinematic
+    gates_passed: 311
+    gates_total: 360
+    rate: 0.8638888888888889
+    ci95: [0.8246, 0.8955]
+    full_track_successes: 27
+    fish: 35
+    collisions: 1
+    source: docs/results/heldout-baselines/results.json
     conditions:
-      noisy_s_curve:
-        gates_passed: 450
-        gates_total: 450
+      clear_bright:
+        gates_passed: 50
+        gates_total: 50
         rate: 1.0
-        ci95:
-        - 0.9915
-        - 1.0
-        full_track_successes: 30
-        fish: 30
-        collisions: 151
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      dim:
+        gates_passed: 42
+        gates_total: 50
+        rate: 0.84
+        ci95: [0.7149, 0.9166]
+        full_track_successes: 4
+        fish: 5
+        collisions: 0
+      large_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      murky_green:
+        gates_passed: 41
+        gates_total: 50
+        rate: 0.82
+        ci95: [0.692, 0.9023]
+        full_track_successes: 4
+        fish: 5
+        collisions: 0
+      small_gates:
+        gates_passed: 38
+        gates_total: 50
+        rate: 0.76
+        ci95: [0.6259, 0.857]
+        full_track_successes: 2
+        fish: 5
+        collisions: 1
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      tracks_sharp:
+        gates_passed: 40
+        gates_total: 60
+        rate: 0.6666666666666666
+        ci95: [0.5406, 0.7727]
+        full_track_successes: 2
+        fish: 5
+        collisions: 0
   reference_actions:
-  - - 1.146639
-    - 0.003589
-    - 0.040967
-    - 0.037555
-  - - 1.135329
-    - 0.007577
-    - 0.027424
-    - 0.180141
-  - - 1.195893
-    - 0.00115
-    - -0.051738
-    - -0.002543
-  - - 1.160102
-    - -0.020943
-    - 0.015261
-    - -0.240971
-  - - 1.148016
-    - 0.000396
-    - 0.216627
-    - 0.046125
-  - - 1.082775
-    - -0.015282
-    - 0.315586
-    - -0.019857
-  - - 1.098728
-    - 0.164992
-    - -0.12969
-    - 0.088375
-  - - 1.177467
-    - 0.010857
-    - 0.113472
-    - 0.083159
+  - [1.146639, 0.003589, 0.040967, 0.037555]
+  - [1.135329, 0.007577, 0.027424, 0.180141]
+  - [1.195893, 0.00115, -0.051738, -0.002543]
+  - [1.160102, -0.020943, 0.015261, -0.240971]
+  - [1.148016, 0.000396, 0.216627, 0.046125]
+  - [1.082775, -0.015282, 0.315586, -0.019857]
+  - [1.098728, 0.164992, -0.12969, 0.088375]
+  - [1.177467, 0.010857, 0.113472, 0.083159]
   files:
-    README.md: df0f037a000ca132e4a95e8af9cd294bf98331a5c234e9eb4055778bdd05f6c8
+    README.md: 27a682f428c6894367d719cd2528ba88ffa9ec7d6953c7ee7c555c12c2c07483
     config.json: 08494f870ce7257a894445baf545890d0c8add92a1dbf11f49a82d3c510e05b2
     model.safetensors: 44a75cebe782b917029292e93137a9528605ef8c51a5b410636c7979251c2318
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748

@@ -7,7 +7,7 @@ For every entry of ``policies/registry.yaml`` it writes:
   motion mode, the first folder in name order winning;
 * ``dataset.recipe_sha256``: the sha256 of the shipped recipe file;
 * ``reference_actions``: its actions on ``policies/reference_frames.png`` (through its processors);
-* ``finetuning.runs``: from the ``results`` file that ``scripts/finetune_experiment.py`` wrote;
+* ``finetuning.suites``: from the ``results`` file that ``scripts/finetune_experiment.py`` wrote;
 * its card (``README.md`` in its folder), then ``files``: the sha256 of every file, the card included;
 
 then ``policies/README.md``. People write the other fields. Run after adding an entry or a result::
@@ -45,10 +45,22 @@ REPO = Path(__file__).resolve().parents[1]
 HEADER = """\
 # The model zoo's registry: one entry per (name, version), the one table of the zoo (fishbot.zoo).
 # People write name .. hub_repo and finetuning's description/commands/results; scripts/update_zoo.py
-# fills in scores, dataset.recipe_sha256, reference_actions, finetuning.runs and files, and generates
+# fills in scores, dataset.recipe_sha256, reference_actions, finetuning.suites and files, and generates
 # every entry's README.md (its model card) and policies/README.md from this file.
 """
 N_FRAMES = 8
+
+
+class _Dumper(yaml.SafeDumper):
+    """Lists of numbers on one line (intervals, actions); everything else in block style."""
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = bool(data) and all(isinstance(x, int | float) for x in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_Dumper.add_representer(list, _represent_list)
 
 
 def make_reference_frames(root: Path, out: Path) -> None:
@@ -117,7 +129,7 @@ def scores_for(fingerprint: str, results_dir: Path) -> list[dict[str, Any]]:
                     )
                 },
                 "source": str(path.relative_to(REPO)),
-                "conditions": conditions,
+                "conditions": conditions if len(conditions) > 1 else {},
             }
     order = {"paper": 0, "heldout": 1, "single": 2, "sharp": 3}
     return [out[k] for k in sorted(out, key=lambda k: (order.get(k[0], 9), k[0], k[1] != "kinematic", k[1]))]
@@ -144,16 +156,20 @@ def main() -> None:
         e["reference_actions"] = [[round(float(x), 6) for x in row] for row in actions]
         ft = e.get("finetuning")
         if ft:
-            summary = json.loads((REPO / ft["results"]).read_text())["runs"]
-            ft["runs"] = {
-                label: {k: m["all"][k] for k in ("gates_passed", "gates_total", "rate", "ci95")}
-                for label, m in summary.items()
+            suites = json.loads((REPO / ft["results"]).read_text())["suites"]
+            ft["suites"] = {
+                suite: {
+                    label: {k: m["all"][k] for k in ("gates_passed", "gates_total", "rate", "ci95")}
+                    for label, m in runs.items()
+                }
+                for suite, runs in suites.items()
             }
         e["files"] = {n: h for n, h in folder_hashes(folder).items() if n != CARD_FILE}
         (folder / CARD_FILE).write_text(model_card(entry_from_dict(e, str(registry_file))))
         e["files"] = folder_hashes(folder)
         print(f"{e['name']}@{e['version']}: {len(e['scores'])} scores, {len(e['files'])} files")
-    registry_file.write_text(HEADER + yaml.safe_dump(raw, sort_keys=False, allow_unicode=True, width=110))
+    body = yaml.dump(raw, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=110)
+    registry_file.write_text(HEADER + body)
     (a.zoo_dir / "README.md").write_text(zoo_index(Registry.load(a.zoo_dir)))
     print(f"wrote {registry_file} and {a.zoo_dir / 'README.md'}")
 

@@ -172,13 +172,15 @@ def model_card(entry: ZooEntry) -> str:
             "",
             ft["description"].strip(),
             "",
-            "| run | gates | rate | 95 % Wilson |",
-            "|---|---|---|---|",
+            "| suite | run | gates | rate | 95 % Wilson |",
+            "|---|---|---|---|---|",
         ]
-        for label, m in ft["runs"].items():
-            lines.append(
-                f"| {label} | {m['gates_passed']}/{m['gates_total']} | {_pct(m['rate'])} | {_ci(m['ci95'])} |"
-            )
+        for suite, runs in ft["suites"].items():
+            for label, m in runs.items():
+                lines.append(
+                    f"| {suite} | {label} | {m['gates_passed']}/{m['gates_total']} | {_pct(m['rate'])} "
+                    f"| {_ci(m['ci95'])} |"
+                )
         lines += ["", "```bash", *ft["commands"], "```", ""]
     lines += ["## Known limits", ""]
     lines += [f"* {limit.strip()}" for limit in entry.limits]
