@@ -69,11 +69,12 @@ class DemoConfig:
     ``overview`` (the env's top-down camera) or ``chase`` (chase camera behind fish 0)."""
 
 
-def policy_folder(policy: str) -> tuple[Path, str]:
-    """The checkpoint folder of ``--policy`` (a folder, or a zoo entry checked by hash) and its name.
+def policy_folder(policy: str) -> tuple[Path, str, str]:
+    """The checkpoint folder of ``--policy`` (a folder, or a zoo entry checked by hash).
 
-    The name is the paper's strategy name, with the zoo entry (``BC_unc (cmvae@0.2.0)``) or the
-    folder.
+    Returns:
+        The folder, the paper's strategy name (``BC_unc``) and the name to show (``BC_unc
+        (cmvae@0.2.0)``, or with the folder).
 
     Raises:
         ValueError: neither a checkpoint folder nor a zoo entry on this machine (one sentence).
@@ -82,14 +83,15 @@ def policy_folder(policy: str) -> tuple[Path, str]:
 
     if (Path(policy) / "config.json").is_file():
         kind, _ = checkpoint_kind(Path(policy))
-        return Path(policy), f"{DISPLAY_NAMES.get(kind, kind)} ({policy})"
+        strategy = DISPLAY_NAMES.get(kind, kind)
+        return Path(policy), strategy, f"{strategy} ({policy})"
     registry = Registry.load()
     entry = registry.resolve(policy)
     folder = registry.local_path(entry)
     if folder is None:
         raise ValueError(f"{entry.ref} is not on this machine; run fishbot-zoo pull {entry.ref}")
     check_files(entry, folder)
-    return folder, f"{entry.strategy} ({entry.ref})"
+    return folder, entry.strategy, f"{entry.strategy} ({entry.ref})"
 
 
 def make_actor(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Actor:
@@ -107,19 +109,18 @@ def make_actor(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Actor:
     from fishbot.envs.configs import FishbotEnv
     from fishbot.rollout import PolicyActor
 
-    folder, label = policy_folder(cfg.policy)
+    folder, _, label = policy_folder(cfg.policy)
     actor = PolicyActor.from_pretrained(folder, FishbotEnv(), device="cpu")
     actor.name = label
     return actor
 
 
-def table(name: str, fish: list[FishResult], task: str, n_fish: int) -> list[str]:
-    """The episode as a Table-1-style Markdown table: the header and one row.
+def table(name: str, strategy: str, fish: list[FishResult], task: str, n_fish: int) -> list[str]:
+    """The episode as a Table-1-style Markdown table: the header and ``name``'s row.
 
-    The paper's rate is added on its protocol, the 3-fish noisy S-track.
+    The paper's rate of ``strategy`` is added on its protocol, the 3-fish noisy S-track.
     """
     paper_protocol = task == "noisy_s_curve" and n_fish == 3
-    strategy = name.split(" (")[0]
     paper = (
         (f"{PAPER_TABLE1[strategy]:.2f} %" if strategy in PAPER_TABLE1 else "–") if paper_protocol else None
     )
@@ -131,8 +132,8 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     """Run one episode of the school as configured; write the outputs; return the summary dict."""
     if cfg.view not in VIEWS:
         raise ValueError(f"view must be one of {VIEWS}, got {cfg.view!r}")
-    if cfg.policy != EXPERT:
-        policy_folder(cfg.policy)  # a bad --policy fails before anything is written
+    # A bad --policy fails here, before anything is written.
+    strategy = DISPLAY_NAMES[EXPERT] if cfg.policy == EXPERT else policy_folder(cfg.policy)[1]
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     env = FishSchoolVectorEnv(
@@ -189,7 +190,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
             "wall_time_s": round(wall, 3),
             "success_rate": float(np.mean([f.success for f in fish])),
             "table": table(
-                DISPLAY_NAMES[EXPERT] if cfg.policy == EXPERT else actor.name, fish, s.track.spec.name, n
+                strategy if cfg.policy == EXPERT else actor.name, strategy, fish, s.track.spec.name, n
             ),
             "fish": [asdict(f) for f in fish],
             "outputs": {
