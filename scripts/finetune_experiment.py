@@ -32,7 +32,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from train_policy import aggregate, split_passthrough, train_run
+from train_policy import aggregate, dataset_args, split_passthrough, train_run
 
 from fishbot.zoo.registry import Registry, ZooError
 
@@ -73,15 +73,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         root, repo_id = out / "dataset", a.aggregate_repo_id
         aggregate(repo_id, roots, root)
-    common = [
-        f"--dataset.repo_id={repo_id}",
-        f"--dataset.root={root}",
-        "--dataset.video_backend=pyav",
-        "--policy.push_to_hub=false",
-        f"--batch_size={a.batch_size}",
-        f"--save_freq={a.save_freq}",
-        *extra,
-    ]
+    common = dataset_args(repo_id, root, a.batch_size, a.save_freq, extra)
     config = json.loads((folder / "config.json").read_text())
     same_kind = [f"--policy.type={config['type']}"]
     for name in ("train_stage", "constrained"):  # what makes the entry the variant it is

@@ -90,6 +90,30 @@ def finished(out: Path, steps: int) -> bool:
     return state.is_file() and json.loads(state.read_text()).get("step") == steps
 
 
+def dataset_args(repo_id: str, root: Path, batch_size: int, save_freq: int, extra: list[str]) -> list[str]:
+    """The ``lerobot-train`` arguments every run of a dataset shares (offline, PyAV, no Hub push).
+
+    Args:
+        repo_id: the dataset's repo id.
+        root: its root.
+        batch_size: the batch size.
+        save_freq: the checkpoint interval.
+        extra: the pass-through arguments (after ``--``).
+
+    Returns:
+        The arguments.
+    """
+    return [
+        f"--dataset.repo_id={repo_id}",
+        f"--dataset.root={root}",
+        "--dataset.video_backend=pyav",
+        "--policy.push_to_hub=false",
+        f"--batch_size={batch_size}",
+        f"--save_freq={save_freq}",
+        *extra,
+    ]
+
+
 def train_run(out: Path, steps: int, args: list[str]) -> None:
     """One resumable ``lerobot-train`` run: fresh, resumed from its last checkpoint, or skipped if done.
 
@@ -252,15 +276,7 @@ def main(argv: list[str] | None = None) -> None:
             flush=True,
         )
     out = Path(a.output_dir or f"outputs/train/{a.policy_type}")
-    common = [
-        f"--dataset.repo_id={repo_id}",
-        f"--dataset.root={root}",
-        "--dataset.video_backend=pyav",
-        "--policy.push_to_hub=false",
-        f"--batch_size={a.batch_size}",
-        f"--save_freq={a.save_freq}",
-        *extra,
-    ]
+    common = dataset_args(repo_id, root, a.batch_size, a.save_freq, extra)
     single = a.steps or a.control_steps
     if not is_staged(a.policy_type):
         train_run(out, single, [f"--policy.type={a.policy_type}", *common])

@@ -49,6 +49,8 @@ HEADER = """\
 # every entry's README.md (its model card) and policies/README.md from this file.
 """
 N_FRAMES = 8
+SCORE_KEYS = ("gates_passed", "gates_total", "rate", "ci95", "full_track_successes", "fish", "collisions")
+"""The benchmark metrics a registry score keeps."""
 
 
 class _Dumper(yaml.SafeDumper):
@@ -98,36 +100,11 @@ def scores_for(fingerprint: str, results_dir: Path) -> list[dict[str, Any]]:
                 continue
             summary = results["summary"][s["name"]]
             m = summary["all"]
-            conditions = {
-                c: {
-                    k: v[k]
-                    for k in (
-                        "gates_passed",
-                        "gates_total",
-                        "rate",
-                        "ci95",
-                        "full_track_successes",
-                        "fish",
-                        "collisions",
-                    )
-                }
-                for c, v in summary["conditions"].items()
-            }
+            conditions = {c: {k: v[k] for k in SCORE_KEYS} for c, v in summary["conditions"].items()}
             out[key] = {
                 "suite": key[0],
                 "motion_mode": key[1],
-                **{
-                    k: m[k]
-                    for k in (
-                        "gates_passed",
-                        "gates_total",
-                        "rate",
-                        "ci95",
-                        "full_track_successes",
-                        "fish",
-                        "collisions",
-                    )
-                },
+                **{k: m[k] for k in SCORE_KEYS},
                 "source": str(path.relative_to(REPO)),
                 "conditions": conditions if len(conditions) > 1 else {},
             }
