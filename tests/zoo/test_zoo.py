@@ -143,9 +143,13 @@ def _damage(folder: Path, how: str, registry_file: Path) -> str:
     if how == "missing file":
         (folder / "policy_preprocessor_step_3_normalizer_processor.safetensors").unlink()
         return "lacks policy_preprocessor_step_3_normalizer_processor.safetensors"
-    raw = yaml.safe_load(registry_file.read_text())  # a wrong hash in the registry
+    raw = yaml.safe_load(registry_file.read_text())
     entry = next(x for x in raw["entries"] if f"{x['name']}@{x['version']}" == SMALL)
-    entry["files"]["config.json"] = "0" * 64
+    if how == "other actions":  # what the code computes from these weights changed
+        entry["reference_actions"][0][3] += 0.01
+        registry_file.write_text(yaml.safe_dump(raw, sort_keys=False))
+        return "acts differently on the reference frames"
+    entry["files"]["config.json"] = "0" * 64  # a wrong hash in the registry
     registry_file.write_text(yaml.safe_dump(raw, sort_keys=False))
     return "config.json in"
 
@@ -160,6 +164,13 @@ def test_a_damaged_entry_is_refused_before_anything_loads(small_zoo, how):
     assert "0/1 entries verified" in proc.stdout
     path = zoo("--zoo_dir", str(small_zoo), "path", SMALL, check=2)  # no folder handed out either
     assert path.stdout == "" and expected in path.stderr
+
+
+def test_weights_that_compute_other_actions_fail_verification(small_zoo):
+    expected = _damage(small_zoo, "other actions", small_zoo / REGISTRY_FILE)
+    proc = zoo("--zoo_dir", str(small_zoo), "verify", SMALL, check=1)
+    fail = [line for line in proc.stdout.splitlines() if line.startswith("FAIL")]
+    assert len(fail) == 1 and expected in fail[0] and "max error 1.00e-02" in fail[0]
 
 
 def test_a_pull_installs_only_a_verified_copy(small_zoo, tmp_path):
