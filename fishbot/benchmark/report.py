@@ -202,9 +202,6 @@ def plot_strategy(
     Returns:
         The path written.
     """
-    from fishbot import viz
-    from fishbot.tracks import build_track
-
     condition = suite.conditions[0]
     mine = sorted(
         (r for r in records if r["strategy"] == strategy and r["condition"] == condition.name),
@@ -212,6 +209,39 @@ def plot_strategy(
     )
     if "{seed}" in condition.task:
         mine = mine[:1]
+    return _plot_trials(suite, strategy, mine, path, title)
+
+
+def worst_trial(suite: Suite, strategy: str, records: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The strategy's failed trial with the lowest gate fraction (ties: the first in suite order)."""
+    order = {c.name: i for i, c in enumerate(suite.conditions)}
+    mine = [r for r in records if r["strategy"] == strategy]
+    failed = [r for r in mine if not all(f["success"] for f in r["fish"])]
+    if not failed:
+        return None
+
+    def gate_fraction(r: dict[str, Any]) -> float:
+        return sum(f["gates_passed"] for f in r["fish"]) / max(1, sum(f["n_gates"] for f in r["fish"]))
+
+    return min(failed, key=lambda r: (gate_fraction(r), order[r["condition"]], r["trial"]))
+
+
+def plot_worst_trial(suite: Suite, strategy: str, records: list[dict[str, Any]], path: Path) -> Path | None:
+    """Top view of :func:`worst_trial` (its own track): where the strategy fails; None if it never does."""
+    worst = worst_trial(suite, strategy, records)
+    if worst is None:
+        return None
+    title = f"{strategy}: its worst trial, {worst['condition']} trial {worst['trial']}"
+    return _plot_trials(suite, strategy, [worst], path, title)
+
+
+def _plot_trials(
+    suite: Suite, strategy: str, mine: list[dict[str, Any]], path: Path, title: str | None
+) -> Path:
+    from fishbot import viz
+    from fishbot.tracks import build_track
+
+    condition = next(c for c in suite.conditions if c.name == mine[0]["condition"])
     track = build_track(condition.track_spec(mine[0]["trial"]))
     trajs, failed, labels = [], [], []
     for r in mine:

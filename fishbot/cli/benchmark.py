@@ -183,6 +183,7 @@ def write_report(p: Plan, runner: TrialRunner | None) -> dict:
     by_key = {(r["strategy"], r["condition"], r["trial"]): r for r in records}
     for s in p.strategies:
         report.plot_strategy(p.suite, s.name, records, out / f"trajectories_{slug(s.name)}.png")
+        report.plot_worst_trial(p.suite, s.name, records, out / f"worst_{slug(s.name)}.png")
         video = out / f"{slug(s.name)}.mp4"
         if runner is not None and not video.is_file():
             key = TrialKey(s.name, first_condition.name, 0)

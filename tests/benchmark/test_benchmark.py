@@ -65,6 +65,28 @@ def test_unknown_suite_names_the_valid_ones():
         get_suite("nope")
 
 
+def test_the_worst_trial_is_the_failed_one_with_the_lowest_gate_fraction():
+    from fishbot.benchmark.report import worst_trial
+
+    suite = get_suite("smoke")
+
+    def trial(condition, k, passed, n, success):
+        fish = [{"gates_passed": passed, "n_gates": n, "success": success}]
+        return {"strategy": "S", "condition": condition, "trial": k, "fish": fish}
+
+    records = [
+        trial("short", 0, 3, 3, True),
+        trial("short", 1, 1, 3, False),
+        trial("short_random", 0, 0, 3, False),
+        trial("short_random", 1, 0, 3, False),
+    ]
+    assert (worst_trial(suite, "S", records)["condition"], worst_trial(suite, "S", records)["trial"]) == (
+        "short_random",
+        0,
+    )
+    assert worst_trial(suite, "S", records[:1]) is None
+
+
 def test_wilson_interval():
     lo, hi = wilson_interval(445, 450)
     assert lo < 445 / 450 < hi and lo > 0.97 and hi < 1.0
@@ -86,6 +108,12 @@ def test_two_strategies_write_table_json_plots_and_videos_with_the_envs_counts(t
     for name in ("BC_full", "Expert"):
         assert (out / f"trajectories_{name}.png").stat().st_size > 10_000
         assert (out / f"{name}.mp4").stat().st_size > 1_000
+    results = json.loads((out / "results.json").read_text())
+    for name in ("BC_full", "Expert"):  # the worst trial is drawn where a fish failed, and only there
+        mine = [t for t in results["trials"] if t["strategy"] == name]
+        any_failed = not all(f["success"] for t in mine for f in t["fish"])
+        assert (out / f"worst_{name}.png").is_file() == any_failed
+    assert not (out / "worst_Expert.png").exists()
     assert "policy-driven" in proc.stdout and "env only" in proc.stdout
     timing = json.loads((out / "timing.json").read_text())
     assert {(t["strategy"], t["condition"]) for t in timing} == {
