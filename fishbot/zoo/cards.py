@@ -13,12 +13,6 @@ import yaml
 from fishbot.benchmark.report import PAPER_TABLE1
 from fishbot.zoo.registry import CARD_FILE, Registry, Score, ZooEntry
 
-SUITE_TITLES = {
-    "paper": "paper suite: noisy S-track, 3 fish x 15 gates x 10 trials",
-    "heldout": "held-out suite: random tracks and water no recipe records",
-    "single": "single suite: straight, S-curve and circle (3 laps), one fish",
-    "sharp": "sharp suite: 12-gate sharp random tracks and the circle, one fish",
-}
 TAGS = [
     "lerobot",
     "robotics",
