@@ -34,6 +34,7 @@ from pathlib import Path
 import torch
 
 from fishbot import schema
+from fishbot.recording import recorded_repo_id
 
 
 def decoded_batch(root: Path, repo_id: str, n: int) -> tuple[dict[str, torch.Tensor], object]:
@@ -138,7 +139,7 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.torch_threads)
     roots = [Path(r) for r in args.root]
-    repo_ids = [json.loads((r / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"] for r in roots]
+    repo_ids = [recorded_repo_id(r) for r in roots]
     # Best of two rounds each, alternating: the first loop in a process runs slow (warm-up).
     rates = {False: 0.0, True: 0.0}
     for _ in range(2):

@@ -34,6 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from train_policy import aggregate, dataset_args, split_passthrough, train_run
 
+from fishbot.recording import recorded_repo_id
 from fishbot.zoo.registry import Registry, ZooError
 
 LABELS = ("before", "finetuned", "scratch")
@@ -57,11 +58,9 @@ def main(argv: list[str] | None = None) -> None:
     try:
         registry = Registry.load()
         entry = registry.resolve(a.entry)
+        folder = registry.require_local(entry)
     except ZooError as e:
         p.error(str(e))
-    folder = registry.local_path(entry)
-    if folder is None:
-        p.error(f"{entry.ref} is not on this machine; fishbot-zoo pull {entry.ref}")
     roots = [Path(r) for r in a.dataset_root]
     for root in roots:
         if not (root / "meta" / "info.json").is_file():
@@ -69,7 +68,7 @@ def main(argv: list[str] | None = None) -> None:
     out = Path(a.output_dir)
     if len(roots) == 1:
         root = roots[0]
-        repo_id = json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"]
+        repo_id = recorded_repo_id(root)
     else:
         root, repo_id = out / "dataset", a.aggregate_repo_id
         aggregate(repo_id, roots, root)

@@ -12,7 +12,6 @@ Extra arguments after ``--`` go to every ``lerobot-train`` call.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import statistics
@@ -23,7 +22,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import train_policy  # the sibling one-command recipe: its `--` pass-through split
+import train_policy  # the sibling one-command recipe: its `--` split and shared dataset arguments
+
+from fishbot.recording import recorded_repo_id
 
 OVERRIDES = {
     "act": ["--policy.pretrained_backbone_weights=null"],
@@ -40,12 +41,8 @@ def update_seconds(policy_type: str, root: Path, repo_id: str, steps: int, extra
             exe,
             f"--policy.type={policy_type}",
             *OVERRIDES.get(policy_type, []),
-            f"--dataset.repo_id={repo_id}",
-            f"--dataset.root={root}",
-            "--dataset.video_backend=pyav",
+            *train_policy.dataset_args(repo_id, root, batch_size=64, save_freq=steps, extra=[]),
             "--policy.device=cpu",
-            "--policy.push_to_hub=false",
-            "--batch_size=64",
             f"--steps={steps}",
             "--log_freq=1",
             "--save_checkpoint=false",
@@ -72,7 +69,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--reference_steps", type=int, default=100_000)
     a = p.parse_args(argv)
     root = Path(a.dataset_root)
-    repo_id = json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"]
+    repo_id = recorded_repo_id(root)
     rows = [
         "| policy type | s per update (batch 64) | steps in 1 h | share of reference steps |",
         "|---|---:|---:|---:|",

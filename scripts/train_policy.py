@@ -30,6 +30,7 @@ from pathlib import Path
 from lerobot.configs import PreTrainedConfig
 
 from fishbot.policies import LEARNED_POLICY_TYPES
+from fishbot.recording import FISHBOT_META, read_fishbot_meta, recorded_repo_id
 from fishbot.schema import KEY_IMAGE
 
 
@@ -148,7 +149,7 @@ def record_round(recipe: str, seed: int, checkpoint: Path, beta: float, root: Pa
         root: the round's dataset root.
         extra: more ``fishbot-record`` arguments.
     """
-    meta = root / "meta" / "fishbot.json"
+    meta = root / FISHBOT_META
     if meta.is_file() and json.loads(meta.read_text()).get("complete"):
         print(f"= {root} already recorded", flush=True)
         return
@@ -203,7 +204,7 @@ def dagger(
     Returns:
         The final checkpoint.
     """
-    recipe_info = json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]
+    recipe_info = read_fishbot_meta(root)["recipe"]
     seed = int(recipe_info.get("seed", 0))
     recipe = a.dagger_recipe
     if recipe is None:  # the dataset's own recording config, as a recipe file
@@ -267,7 +268,7 @@ def main(argv: list[str] | None = None) -> None:
     root = Path(a.dataset_root)
     if not (root / "meta" / "info.json").is_file():
         p.error(f"--dataset_root {root} is not a LeRobot dataset (no meta/info.json)")
-    repo_id = a.repo_id or json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"]
+    repo_id = a.repo_id or recorded_repo_id(root)
     frames = json.loads((root / "meta" / "info.json").read_text())["features"].get(KEY_IMAGE, {}).get("dtype")
     if frames == "video":  # see the README's training-throughput table
         print(

@@ -18,7 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fishbot.zoo.registry import Registry, check_files
+from fishbot.zoo.registry import Registry, ZooError
 
 
 def main() -> None:
@@ -29,21 +29,21 @@ def main() -> None:
     p.add_argument("--motion_mode", default="kinematic")
     p.add_argument("--output_dir", type=Path, default=Path("outputs/zoo_reproduce"))
     a = p.parse_args()
-    registry = Registry.load()
-    entries = [registry.resolve(r) for r in a.entries] if a.entries else list(registry.entries)
+    try:
+        registry = Registry.load()
+        entries = [registry.resolve(r) for r in a.entries] if a.entries else list(registry.entries)
+    except ZooError as err:
+        raise SystemExit(f"zoo_reproduce.py: {err}") from None
     exe = str(Path(sys.executable).with_name("fishbot-benchmark"))
     rows, ok = [], True
     for suite in a.suites:
         mine = [e for e in entries if e.score(suite, a.motion_mode)]
         if not mine:
             continue
-        folders = []
-        for e in mine:
-            folder = registry.local_path(e)
-            if folder is None:
-                raise SystemExit(f"{e.ref} is not on this machine; fishbot-zoo pull {e.ref}")
-            check_files(e, folder)
-            folders.append(folder)
+        try:
+            folders = [registry.require_local(e) for e in mine]
+        except ZooError as err:
+            raise SystemExit(f"zoo_reproduce.py: {err}") from None
         out = a.output_dir / f"{suite}-{a.motion_mode}"
         cmd = [f"--suite={suite}", f"--motion_mode={a.motion_mode}", f"--output_dir={out}", "--video=false"]
         cmd += ["--time_env=false", *(f"--policy.path={f}" for f in folders)]

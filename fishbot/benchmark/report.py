@@ -100,19 +100,24 @@ def build_results(suite: Suite, strategies: list[dict[str, Any]], records: list[
     }
 
 
-def _pct(x: float) -> str:
+def pct(x: float) -> str:
+    """A rate as the tables print it (``99.56 %``)."""
     return f"{100 * x:.2f} %"
+
+
+def ci_text(ci: tuple[float, float] | list[float]) -> str:
+    """A 95 % interval as the tables print it (``98.4–99.9 %``)."""
+    return f"{100 * ci[0]:.1f}–{100 * ci[1]:.1f} %"
 
 
 def table_row(name: str, m: dict[str, Any], condition: str | None, paper: str | None) -> str:
     """One Markdown row of the table: :func:`metrics` of ``name`` (and ``condition``), paper's rate last."""
-    lo, hi = m["ci95"]
     time_s = "–" if m["mean_completion_time_s"] is None else f"{m['mean_completion_time_s']:.1f}"
     cells = [name, *([condition] if condition is not None else [])]
     cells += [
         f"{m['gates_passed']}/{m['gates_total']}",
-        _pct(m["rate"]),
-        f"{100 * lo:.1f}–{100 * hi:.1f} %",
+        pct(m["rate"]),
+        ci_text(m["ci95"]),
         f"{m['full_track_successes']}/{m['fish']}",
         str(m["collisions"]),
         time_s,
@@ -252,7 +257,7 @@ def _plot_trials(
     m = metrics(mine)
     default_title = (
         f"{strategy} on {condition.name}: {m['gates_passed']}/{m['gates_total']} gates "
-        f"({_pct(m['rate'])}), {m['full_track_successes']}/{m['fish']} full runs"
+        f"({pct(m['rate'])}), {m['full_track_successes']}/{m['fish']} full runs"
     )
     return viz.plot_trajectories(
         track, trajs, path, title=title or default_title, labels=labels, failed=failed

@@ -22,7 +22,7 @@ import time
 from contextlib import closing, nullcontext
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import draccus
 import numpy as np
@@ -31,6 +31,7 @@ from tqdm import tqdm
 from fishbot import viz
 from fishbot.benchmark.report import PAPER_TABLE1, metrics, table_header, table_row
 from fishbot.benchmark.runner import DISPLAY_NAMES, EXPERT
+from fishbot.benchmark.suites import get_suite
 from fishbot.benchmark.trial import EpisodeRecorder, FishResult, fish_results
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.policies.checkpoint import checkpoint_kind
@@ -69,62 +70,66 @@ class DemoConfig:
     ``overview`` (the env's top-down camera) or ``chase`` (chase camera behind fish 0)."""
 
 
-def policy_folder(policy: str) -> tuple[Path, str, str]:
-    """The checkpoint folder of ``--policy`` (a folder, or a zoo entry checked by hash).
+class Pilot(NamedTuple):
+    """Who flies the demo, resolved once from ``--policy``."""
 
-    Returns:
-        The folder, the paper's strategy name (``BC_unc``) and the name to show (``BC_unc
-        (cmvae@0.2.0)``, or with the folder).
+    folder: Path | None
+    """The checkpoint folder (hash-checked for a zoo entry); None for the expert."""
+    strategy: str
+    """The paper's name (``BC_unc``, ``Expert``)."""
+    name: str
+    """The table's name: ``BC_unc (cmvae@0.2.0)``, with the folder for a checkpoint path."""
+
+
+def resolve_pilot(policy: str) -> Pilot:
+    """The :class:`Pilot` of ``--policy``: the expert, a checkpoint folder, or a zoo entry.
 
     Raises:
         ValueError: neither a checkpoint folder nor a zoo entry on this machine (one sentence).
     """
-    from fishbot.zoo.registry import Registry, check_files
+    from fishbot.zoo.registry import Registry
 
+    if policy == EXPERT:
+        return Pilot(None, DISPLAY_NAMES[EXPERT], DISPLAY_NAMES[EXPERT])
     if (Path(policy) / "config.json").is_file():
         kind, _ = checkpoint_kind(Path(policy))
         strategy = DISPLAY_NAMES.get(kind, kind)
-        return Path(policy), strategy, f"{strategy} ({policy})"
+        return Pilot(Path(policy), strategy, f"{strategy} ({policy})")
     registry = Registry.load()
     entry = registry.resolve(policy)
-    folder = registry.local_path(entry)
-    if folder is None:
-        raise ValueError(f"{entry.ref} is not on this machine; run fishbot-zoo pull {entry.ref}")
-    check_files(entry, folder)
-    return folder, entry.strategy, f"{entry.strategy} ({entry.ref})"
+    return Pilot(registry.require_local(entry), entry.strategy, f"{entry.strategy} ({entry.ref})")
 
 
-def make_actor(cfg: DemoConfig, env: FishSchoolVectorEnv) -> Actor:
-    """The actor that drives the school for ``cfg``: the expert or a checkpoint.
+def make_actor(pilot: Pilot, env: FishSchoolVectorEnv) -> Actor:
+    """The actor that drives the school: the expert or the pilot's checkpoint.
 
     Args:
-        cfg: the demo's configuration.
+        pilot: who flies.
         env: the school env.
 
     Returns:
         The actor.
     """
-    if cfg.policy == EXPERT:
+    if pilot.folder is None:
         return ExpertActor.for_env(env)
     from fishbot.envs.configs import FishbotEnv
     from fishbot.rollout import PolicyActor
 
-    folder, _, label = policy_folder(cfg.policy)
-    actor = PolicyActor.from_pretrained(folder, FishbotEnv(), device="cpu")
-    actor.name = label
+    actor = PolicyActor.from_pretrained(pilot.folder, FishbotEnv(), device="cpu")
+    actor.name = pilot.name
     return actor
 
 
-def table(name: str, strategy: str, fish: list[FishResult], task: str, n_fish: int) -> list[str]:
-    """The episode as a Table-1-style Markdown table: the header and ``name``'s row.
+def table(pilot: Pilot, fish: list[FishResult], task: str, n_fish: int) -> list[str]:
+    """The episode as a Table-1-style Markdown table: the header and the pilot's row.
 
-    The paper's rate of ``strategy`` is added on its protocol, the 3-fish noisy S-track.
+    The paper's rate of the pilot's strategy is added on its protocol (the ``paper`` suite's scene).
     """
-    paper_protocol = task == "noisy_s_curve" and n_fish == 3
-    paper = (
-        (f"{PAPER_TABLE1[strategy]:.2f} %" if strategy in PAPER_TABLE1 else "–") if paper_protocol else None
-    )
-    row = table_row(name, metrics([{"fish": [asdict(f) for f in fish]}]), None, paper)
+    protocol = get_suite("paper").conditions[0]
+    paper_protocol = (task, n_fish) == (protocol.task, protocol.n_fish)
+    paper = PAPER_TABLE1.get(pilot.strategy)
+    paper_cell = (f"{paper:.2f} %" if paper is not None else "–") if paper_protocol else None
+    row = table_row(pilot.name, metrics([{"fish": [asdict(f) for f in fish]}]), None, paper_cell)
     return [*table_header(condition=False, paper=paper_protocol), row]
 
 
@@ -132,8 +137,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     """Run one episode of the school as configured; write the outputs; return the summary dict."""
     if cfg.view not in VIEWS:
         raise ValueError(f"view must be one of {VIEWS}, got {cfg.view!r}")
-    # A bad --policy fails here, before anything is written.
-    strategy = DISPLAY_NAMES[EXPERT] if cfg.policy == EXPERT else policy_folder(cfg.policy)[1]
+    pilot = resolve_pilot(cfg.policy)  # a bad --policy fails here, before anything is written
     out_dir = Path(cfg.output_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     env = FishSchoolVectorEnv(
@@ -141,10 +145,10 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
         task=cfg.task,
         motion_mode=cfg.motion_mode,
         randomize=cfg.randomize,
-        observe_fpv=cfg.video or cfg.policy != EXPERT,  # the expert needs no pixels, a policy does
+        observe_fpv=cfg.video or pilot.folder is not None,  # the expert needs no pixels, a policy does
     )
     with closing(env):
-        actor = make_actor(cfg, env)
+        actor = make_actor(pilot, env)
         s = env.school
         n = env.num_envs
         fps = cfg.fps or int(env.metadata["render_fps"])
@@ -189,9 +193,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
             "sim_time_s": round(steps * s.control_dt, 3),
             "wall_time_s": round(wall, 3),
             "success_rate": float(np.mean([f.success for f in fish])),
-            "table": table(
-                strategy if cfg.policy == EXPERT else actor.name, strategy, fish, s.track.spec.name, n
-            ),
+            "table": table(pilot, fish, s.track.spec.name, n),
             "fish": [asdict(f) for f in fish],
             "outputs": {
                 "trajectories": str(plot_path),

@@ -27,9 +27,8 @@ class InspectConfig:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point."""
-    import json
-
     from fishbot.logs import quiet_third_party_logs
+    from fishbot.recording import recorded_repo_id
 
     quiet_third_party_logs()
     from fishbot.recording.inspect import contact_sheet, episode_video, load_dataset
@@ -39,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     if not (root / "meta" / "info.json").is_file():
         print(f"fishbot-inspect: error: {root} is not a LeRobot dataset (no meta/info.json)", file=sys.stderr)
         return 2
-    repo_id = cfg.repo_id or json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]["repo_id"]
+    repo_id = cfg.repo_id or recorded_repo_id(root)
     ds = load_dataset(repo_id, root)
     if not 0 <= cfg.episode < ds.meta.total_episodes:
         print(

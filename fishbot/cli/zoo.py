@@ -19,18 +19,19 @@ import argparse
 import sys
 from pathlib import Path
 
+from fishbot.benchmark.report import ci_text, pct
 from fishbot.zoo.registry import Registry, ZooEntry, ZooError
 
 
 def _pct(entry: ZooEntry, suite: str) -> str:
     s = entry.score(suite)
-    return "–" if s is None else f"{100 * s.rate:.2f} %"
+    return "–" if s is None else pct(s.rate)
 
 
 def cmd_list(registry: Registry, a: argparse.Namespace) -> int:
     """Print one line per entry."""
     rows = [("entry", "strategy", "type", "paper", "heldout", "here")]
-    for e in sorted(registry.entries, key=lambda e: (e.name, [int(x) for x in e.version.split(".")])):
+    for e in registry.sorted_entries():
         where = registry.local_path(e, a.cache_dir)
         here = "clone" if where == registry.folder(e) else "cache" if where else "hub only"
         rows.append((e.ref, e.strategy, e.policy_type, _pct(e, "paper"), _pct(e, "heldout"), here))
@@ -53,8 +54,8 @@ def cmd_show(registry: Registry, a: argparse.Namespace) -> int:
     print(f"  training: {e.training['steps']} steps, {e.training['wall_time_s']} s on a 2-core CPU")
     for s in e.scores:
         print(
-            f"  {s.suite} ({s.motion_mode}): {s.gates_passed}/{s.gates_total} = {100 * s.rate:.2f} % "
-            f"(95 % {100 * s.ci95[0]:.1f}–{100 * s.ci95[1]:.1f} %)"
+            f"  {s.suite} ({s.motion_mode}): {s.gates_passed}/{s.gates_total} = {pct(s.rate)} "
+            f"(95 % {ci_text(s.ci95)})"
         )
     for limit in e.limits:
         print(f"  limit:    {limit}")
@@ -65,14 +66,7 @@ def cmd_show(registry: Registry, a: argparse.Namespace) -> int:
 
 def cmd_path(registry: Registry, a: argparse.Namespace) -> int:
     """Print the entry's folder (for ``--policy.path``), after checking its files' hashes."""
-    from fishbot.zoo.registry import check_files
-
-    e = registry.resolve(a.ref)
-    where = registry.local_path(e, a.cache_dir)
-    if where is None:
-        raise ZooError(f"{e.ref} is not on this machine; run fishbot-zoo pull {e.ref}")
-    check_files(e, where)
-    print(where)
+    print(registry.require_local(registry.resolve(a.ref), a.cache_dir))
     return 0
 
 
@@ -83,10 +77,8 @@ def cmd_verify(registry: Registry, a: argparse.Namespace) -> int:
     entries = [registry.resolve(r) for r in a.refs] if a.refs else list(registry.entries)
     failed = 0
     for e in entries:
-        where = registry.local_path(e, a.cache_dir)
         try:
-            if where is None:
-                raise ZooError(f"{e.ref} is not on this machine; run fishbot-zoo pull {e.ref}")
+            where = registry.require_local(e, a.cache_dir, check=False)  # verify_entry checks the hashes
             v = verify_entry(e, where, registry.zoo_dir, smoke=not a.no_smoke)
         except ZooError as err:
             failed += 1

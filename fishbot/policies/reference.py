@@ -19,6 +19,11 @@ from lerobot.policies.pretrained import PreTrainedPolicy
 import fishbot.policies  # noqa: F401  (registers the types)
 from fishbot import schema
 
+STORED_TOL = {"rtol": 1e-3, "atol": 1e-4}
+"""Tolerance of a policy's outputs against values stored on another machine (regression artifacts,
+the zoo's reference actions): torch's CPU kernels round differently across x86 CPUs, by up to a few
+1e-5 on these networks (bc_full's reference actions moved by 2.5e-5 from one CPU to another)."""
+
 
 def build_policy(
     policy_type: str = "cmvae", labels: bool = True, **config_kwargs: object

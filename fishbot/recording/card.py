@@ -11,6 +11,7 @@ from collections import Counter
 from pathlib import Path
 
 from fishbot import schema
+from fishbot.recording import read_fishbot_meta
 
 SAMPLE = "meta/fishbot_sample.png"
 PAPER = (
@@ -22,7 +23,7 @@ PAPER = (
 def card_kwargs(root: Path) -> dict:
     """Template values for LeRobot's dataset card (``create_lerobot_dataset_card``)."""
     info = json.loads((root / "meta" / "info.json").read_text())
-    fb = json.loads((root / "meta" / "fishbot.json").read_text())
+    fb = read_fishbot_meta(root)
     episodes = fb["episodes"]
     per_track = Counter(e["track"]["name"] for e in episodes)
     frames_per_track: Counter = Counter()
@@ -91,7 +92,7 @@ def write_card(root: Path) -> Path:
 
     from fishbot.recording.inspect import contact_sheet, load_dataset
 
-    recipe = json.loads((root / "meta" / "fishbot.json").read_text())["recipe"]
+    recipe = read_fishbot_meta(root)["recipe"]
     contact_sheet(load_dataset(recipe["repo_id"], root), root / SAMPLE, n=8)
     meta = LeRobotDatasetMetadata(recipe["repo_id"], root=root)
     kwargs = card_kwargs(root)

@@ -35,6 +35,7 @@ from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.expert.gate_expert import EXPERT_VERSION
 from fishbot.logs import quiet_third_party_logs
 from fishbot.policies.checkpoint import checkpoint_fingerprint
+from fishbot.recording import FISHBOT_META
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.lerobot_speedups import fast_episode_writes
 from fishbot.recording.plan import Scene, make_plan
@@ -42,7 +43,6 @@ from fishbot.rollout import Actor, ExpertActor, MixedActor, PolicyActor, Step, r
 
 logger = logging.getLogger(__name__)
 SCENE_META = "scene.json"
-FISHBOT_META = "meta/fishbot.json"
 
 
 def parts_dir(root: Path) -> Path:

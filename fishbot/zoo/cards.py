@@ -10,7 +10,7 @@ from typing import Any
 
 import yaml
 
-from fishbot.benchmark.report import PAPER_TABLE1
+from fishbot.benchmark.report import PAPER_TABLE1, ci_text, pct
 from fishbot.zoo.registry import CARD_FILE, Registry, Score, ZooEntry
 
 TAGS = [
@@ -22,14 +22,6 @@ TAGS = [
     "visual-navigation",
     "imitation-learning",
 ]
-
-
-def _pct(x: float) -> str:
-    return f"{100 * x:.2f} %"
-
-
-def _ci(ci: tuple[float, float] | list[float]) -> str:
-    return f"{100 * ci[0]:.1f}–{100 * ci[1]:.1f} %"
 
 
 def _metrics(entry: ZooEntry) -> list[dict[str, Any]]:
@@ -86,8 +78,8 @@ def score_rows(entry: ZooEntry) -> list[str]:
 
 
 def _score_row(s: Score, condition: str, m: dict[str, Any]) -> str:
-    cells = [s.suite, s.motion_mode, condition, f"{m['gates_passed']}/{m['gates_total']}", _pct(m["rate"])]
-    cells += [_ci(m["ci95"]), f"{m['full_track_successes']}/{m['fish']}", str(m["collisions"])]
+    cells = [s.suite, s.motion_mode, condition, f"{m['gates_passed']}/{m['gates_total']}", pct(m["rate"])]
+    cells += [ci_text(m["ci95"]), f"{m['full_track_successes']}/{m['fish']}", str(m["collisions"])]
     return "| " + " | ".join(cells) + " |"
 
 
@@ -172,8 +164,8 @@ def model_card(entry: ZooEntry) -> str:
         for suite, runs in ft["suites"].items():
             for label, m in runs.items():
                 lines.append(
-                    f"| {suite} | {label} | {m['gates_passed']}/{m['gates_total']} | {_pct(m['rate'])} "
-                    f"| {_ci(m['ci95'])} |"
+                    f"| {suite} | {label} | {m['gates_passed']}/{m['gates_total']} | {pct(m['rate'])} "
+                    f"| {ci_text(m['ci95'])} |"
                 )
         lines += ["", "```bash", *ft["commands"], "```", ""]
     lines += ["## Known limits", ""]
@@ -199,7 +191,7 @@ def zoo_index(registry: Registry) -> str:
         "| entry | strategy | type | data recipe | paper suite | held-out suite | size |",
         "|---|---|---|---|---|---|---|",
     ]
-    for e in sorted(registry.entries, key=lambda e: (e.name, [int(x) for x in e.version.split(".")])):
+    for e in registry.sorted_entries():
         cells = [
             f"[{e.ref}]({e.name}/{e.version}/README.md)",
             e.strategy,
@@ -208,7 +200,7 @@ def zoo_index(registry: Registry) -> str:
         ]
         for suite in ("paper", "heldout"):
             s = e.score(suite)
-            cells.append("–" if s is None else f"{_pct(s.rate)} ({_ci(s.ci95)})")
+            cells.append("–" if s is None else f"{pct(s.rate)} ({ci_text(s.ci95)})")
         size = sum(
             (registry.folder(e) / n).stat().st_size for n in e.files if (registry.folder(e) / n).is_file()
         )

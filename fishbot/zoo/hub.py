@@ -8,17 +8,13 @@ entry. Both say in one sentence why they cannot run (offline, unknown repo or ta
 
 from __future__ import annotations
 
-import os
 import shutil
 import tempfile
 from pathlib import Path
 
+from huggingface_hub import is_offline_mode
+
 from fishbot.zoo.registry import ZooEntry, ZooError, cached_folder, check_files
-
-
-def hub_offline() -> bool:
-    """Whether ``HF_HUB_OFFLINE`` forbids network calls."""
-    return os.environ.get("HF_HUB_OFFLINE", "0").strip().lower() in ("1", "true", "yes", "on")
 
 
 def install(entry: ZooEntry, source: Path, cache_dir: Path | None = None) -> Path:
@@ -64,7 +60,7 @@ def pull(entry: ZooEntry, cache_dir: Path | None = None, *, force: bool = False)
     if dest.is_dir() and not force:
         check_files(entry, dest)
         return dest
-    if hub_offline():
+    if is_offline_mode():
         raise ZooError(
             f"cannot pull {entry.ref}: HF_HUB_OFFLINE is set and it is not in the cache ({dest}); "
             "unset HF_HUB_OFFLINE, or use the clone's policies/ folder"
@@ -98,7 +94,7 @@ def push(entry: ZooEntry, folder: Path, *, private: bool = False) -> str:
         ZooError: the folder does not match the registry, the tag exists, or the Hub cannot be reached.
     """
     check_files(entry, folder)
-    if hub_offline():
+    if is_offline_mode():
         raise ZooError(f"cannot push {entry.ref}: HF_HUB_OFFLINE is set; unset it and log in (hf auth login)")
     from huggingface_hub import HfApi
     from huggingface_hub.errors import HfHubHTTPError

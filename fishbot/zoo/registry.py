@@ -218,6 +218,10 @@ class Registry:
                 return e
         raise ZooError(f"{name} has no version {version}; versions: {', '.join(versions)}")
 
+    def sorted_entries(self) -> list[ZooEntry]:
+        """Every entry, by name, then version (oldest first)."""
+        return sorted(self.entries, key=lambda e: (e.name, _version_key(e.version)))
+
     def folder(self, entry: ZooEntry) -> Path:
         """The entry's committed folder in the clone (it may be absent outside a clone)."""
         return self.zoo_dir / entry.name / entry.version
@@ -228,6 +232,19 @@ class Registry:
             if (folder / "config.json").is_file():
                 return folder
         return None
+
+    def require_local(self, entry: ZooEntry, cache_dir: Path | None = None, *, check: bool = True) -> Path:
+        """:meth:`local_path`, or a :class:`ZooError` saying to pull it; ``check``: hashes checked too.
+
+        Raises:
+            ZooError: the entry is not on this machine, or (``check``) a file does not match.
+        """
+        folder = self.local_path(entry, cache_dir)
+        if folder is None:
+            raise ZooError(f"{entry.ref} is not on this machine; run fishbot-zoo pull {entry.ref}")
+        if check:
+            check_files(entry, folder)
+        return folder
 
 
 def cached_folder(entry: ZooEntry, cache_dir: Path | None = None) -> Path:

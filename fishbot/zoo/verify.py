@@ -16,14 +16,11 @@ import cv2
 import numpy as np
 
 from fishbot import schema
+from fishbot.policies.reference import STORED_TOL
 
 if TYPE_CHECKING:
     from fishbot.rollout import PolicyActor
 from fishbot.zoo.registry import REFERENCE_FRAMES_FILE, ZooEntry, ZooError, check_files
-
-REFERENCE_TOL = {"rtol": 1e-3, "atol": 1e-4}
-"""Reference actions are compared within this tolerance: torch's CPU kernels round differently across
-x86 CPUs (up to a few 1e-5 on these networks)."""
 
 SMOKE_TASK = "short"
 """The smoke flight's track: a short straight of 3 gates, one fish."""
@@ -150,7 +147,7 @@ def verify_entry(entry: ZooEntry, folder: Path, zoo_dir: Path, *, smoke: bool = 
             f"the registry has {expected.shape}"
         )
     err = np.abs(got - expected)
-    if (err > REFERENCE_TOL["atol"] + REFERENCE_TOL["rtol"] * np.abs(expected)).any():
+    if (err > STORED_TOL["atol"] + STORED_TOL["rtol"] * np.abs(expected)).any():
         raise ZooError(
             f"{entry.ref} loads but acts differently on the reference frames (max error {err.max():.2e}); "
             "the code changed what these weights compute"

@@ -19,13 +19,9 @@ from fishbot.policies import LEARNED_POLICY_TYPES as TYPES
 from fishbot.policies.cmvae.configuration_cmvae import CMVAEConfig
 from fishbot.policies.cmvae.modeling_cmvae import CMVAEPolicy
 from fishbot.policies.common.modules import kl_divergence
-from fishbot.policies.reference import build_policy, reference_batch
+from fishbot.policies.reference import STORED_TOL, build_policy, reference_batch
 
 ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
-
-STORED_TOL = {"rtol": 1e-3, "atol": 1e-4}
-"""Tolerance against values stored on another machine: torch's CPU kernels round differently across
-x86 CPUs (bc_full's reference actions moved by up to 2.5e-5 from one to another)."""
 
 
 def batch(n=8, seed=0):
