@@ -139,6 +139,45 @@ def test_save_load_round_trip_strict(tmp_path, policy_type):
             CMVAEPolicy.from_pretrained(tmp_path, strict=True)
 
 
+def test_history_at_inference_is_the_stack_training_reads():
+    """``select_action`` step by step reads the frames LeRobot stacks for training (clamped at the start)."""
+    torch.manual_seed(0)
+    p = build_policy("cmvae", history_steps=(3, 1)).eval()
+    assert p.config.observation_delta_indices == [-3, -1, 0] and p.bc_head[0].in_features == 30
+    frames = torch.rand(7, 2, 3, 64, 64, generator=torch.Generator().manual_seed(1))
+    p.reset()
+    actions = torch.stack([p.select_action({schema.KEY_IMAGE: f}) for f in frames])
+    stacks = [frames[[max(t - 3, 0), max(t - 1, 0), t]].transpose(0, 1) for t in range(len(frames))]
+    train_batch = {
+        schema.KEY_IMAGE: torch.cat(stacks),
+        schema.KEY_GATE_POSE: torch.zeros(14, 3, 4),
+        schema.KEY_ACTION: actions.reshape(14, 4),
+    }
+    with torch.no_grad():
+        _, logs = p.forward(train_batch)
+    assert logs["action_loss"] < 1e-10
+    p.reset()  # a new episode forgets the last one: its first frame stands in for the past
+    with torch.no_grad():
+        first = p.bc_head(torch.cat([p.encoder(frames[3] * 2 - 1)[0]] * 3, dim=1))
+    torch.testing.assert_close(p.select_action({schema.KEY_IMAGE: frames[3]}), first, rtol=0, atol=1e-6)
+
+
+def test_history_errors():
+    with pytest.raises(ValueError, match="distinct whole numbers"):
+        build_policy("cmvae", history_steps=(5, 5))
+    with pytest.raises(ValueError, match="distinct whole numbers"):
+        build_policy("cmvae", history_steps=(0,))
+    p = build_policy("bc_img", history_steps=(2,))
+    with pytest.raises(ValueError, match=r"must be \(B, 2, 3, H, W\)"):
+        p.forward(batch(4))
+    p.eval()
+    p.select_action({schema.KEY_IMAGE: torch.rand(2, 3, 64, 64)})
+    with pytest.raises(ValueError, match="call policy.reset"):
+        p.select_action({schema.KEY_IMAGE: torch.rand(3, 3, 64, 64)})
+    p.reset()
+    assert p.select_action({schema.KEY_IMAGE: torch.rand(3, 3, 64, 64)}).shape == (3, 4)
+
+
 def test_checkpoint_of_another_shape_is_refused(tmp_path):
     build_policy(n_z=12).save_pretrained(tmp_path)
     cfg = json.loads((tmp_path / "config.json").read_text())
@@ -176,14 +215,23 @@ def test_lerobot_train_baselines(smoke_root, tmp_path, lerobot, policy_type):
     assert json.loads(config.read_text())["type"] == policy_type
 
 
-def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path, lerobot):
+@pytest.mark.parametrize("history", [(), ("--policy.history_steps=[2,1]",)], ids=["frame", "history"])
+def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path, lerobot, history):
     out = tmp_path / "train"
     log = lerobot.train(
-        smoke_root, out, "--policy.type=cmvae", "--env_eval_freq=4", *ENV_EVAL, steps=4, batch_size=8
+        smoke_root,
+        out,
+        "--policy.type=cmvae",
+        "--env_eval_freq=4",
+        *ENV_EVAL,
+        *history,
+        steps=4,
+        batch_size=8,
     ).log
     assert "recon_loss" in log and "gate_loss" in log and "action_loss" in log and "End of training" in log
     assert "Suite overall aggregated" in log  # the in-training env eval ran
     ckpt = out / "checkpoints" / "last" / "pretrained_model"
+    assert json.loads((ckpt / "config.json").read_text())["history_steps"] == ([2, 1] if history else [])
     for n_fish in (1, 3):
         eval_dir = tmp_path / f"eval{n_fish}"
         lerobot.run(
@@ -294,7 +342,7 @@ def settable_fields(config_cls):
 )
 def test_a_config_holds_only_the_fields_its_type_uses(tmp_path, policy_type, fields):
     common = {"encoder_channels", "optimizer_lr", "normalization_mapping"}
-    common |= {"action_weight"} if "train_stage" in fields else set()
+    common |= {"action_weight", "history_steps"} if "train_stage" in fields else set()
     config_cls = PreTrainedConfig.get_choice_class(policy_type)
     assert settable_fields(config_cls) - BASE_FIELDS == common | fields
     build_policy(policy_type).config._save_pretrained(tmp_path)
@@ -334,8 +382,10 @@ def test_an_old_checkpoint_loads_strictly_and_acts_the_same(tmp_path, case):
     dropped = set(old_config) - settable_fields(type(loaded.config)) - {"type"}
     assert dropped == set(type(loaded.config).legacy_fields)
     assert all(getattr(loaded.config, name) is None for name in dropped)  # accepted, not kept
-    loaded.config._save_pretrained(tmp_path)  # and not written again
-    assert set(json.loads((tmp_path / "config.json").read_text())) == set(old_config) - dropped
+    loaded.config._save_pretrained(tmp_path)  # and not written again; fields added since get their defaults
+    added = {"history_steps"} & settable_fields(type(loaded.config))
+    assert set(json.loads((tmp_path / "config.json").read_text())) == set(old_config) - dropped | added
+    assert all(not getattr(loaded.config, name) for name in added)  # the default: no memory
     image = {schema.KEY_IMAGE: reference_batch()[schema.KEY_IMAGE]}
     torch.testing.assert_close(loaded.select_action(image), new.select_action(image), rtol=0, atol=0)
     expected = load_file(LEGACY / "actions.safetensors")[case]

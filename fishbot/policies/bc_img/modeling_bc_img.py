@@ -27,7 +27,7 @@ class BCImgPolicy(VAEPolicy):
         super().__init__(config, **kwargs)
         self.encoder = DroNetEncoder(config.n_z, tuple(config.encoder_channels), self.image_hw)
         self.image_decoder = ImageDecoder(config.n_z, self.image_hw)
-        self.bc_head = mlp([config.n_z, *config.bc_hidden, self.action_dim])
+        self.bc_head = mlp([config.head_width(config.n_z), *config.bc_hidden, self.action_dim])
         self.apply_stage()
 
     def representation_loss(self, x: Tensor, batch: dict[str, Tensor]) -> tuple[Tensor, LossTerms]:

@@ -29,7 +29,7 @@ class BCRegPolicy(StagedPolicy):
     def __init__(self, config: BCRegConfig, **kwargs: Any) -> None:
         super().__init__(config, **kwargs)
         self.encoder = DroNetEncoder(POSE_DIM, tuple(config.encoder_channels), self.image_hw, out=POSE_DIM)
-        self.bc_head = mlp([POSE_DIM, *config.bc_hidden, self.action_dim])
+        self.bc_head = mlp([config.head_width(POSE_DIM), *config.bc_hidden, self.action_dim])
         self.apply_stage()
 
     def representation_loss(self, x: Tensor, batch: dict[str, Tensor]) -> tuple[Tensor, LossTerms]:

@@ -33,7 +33,7 @@ class CMVAEPolicy(VAEPolicy):
         self.image_decoder = ImageDecoder(config.n_z, self.image_hw)
         if config.has_gate_decoder:
             self.gate_decoder = GateDecoder(config.n_z, config.constrained)
-        self.bc_head = mlp([config.n_z, *config.bc_hidden, self.action_dim])
+        self.bc_head = mlp([config.head_width(config.n_z), *config.bc_hidden, self.action_dim])
         self.apply_stage()
 
     def representation_loss(self, x: Tensor, batch: dict[str, Tensor]) -> tuple[Tensor, LossTerms]:

@@ -84,7 +84,7 @@ class ImagePolicyConfig(PreTrainedConfig):
         return False
 
     @property
-    def observation_delta_indices(self) -> None:
+    def observation_delta_indices(self) -> list[int] | None:
         """Single frame: no observation history."""
         return None
 
@@ -131,12 +131,42 @@ class StagedPolicyConfig(ImagePolicyConfig):
     loss only) or ``joint`` (all terms; the BC gradient shapes the representation too)."""
     action_weight: float = 1.0
     """Weight of the behaviour-cloning MSE (normalised actions)."""
+    history_steps: tuple[int, ...] = ()
+    """Memory: how many control steps back lie the past frames whose representation the head also reads
+    (e.g. ``[5,15]``: 0.5 s and 1.5 s ago at 10 Hz). ``()`` reads the current frame only. The past
+    frames' representations are not trained through the head (no gradient), and before an episode's first
+    step the first frame stands in for them, as LeRobot pads a training sample at an episode start."""
 
     def __post_init__(self) -> None:
-        """Raises: ValueError: an unknown ``train_stage``."""
+        """Raises: ValueError: an unknown ``train_stage``, or history steps that are not distinct and > 0."""
         super().__post_init__()
         if self.train_stage not in TRAIN_STAGES:
             raise ValueError(f"policy.train_stage must be one of {TRAIN_STAGES}, got {self.train_stage!r}")
+        steps = tuple(self.history_steps)
+        if any(not isinstance(k, int) or k < 1 for k in steps) or len(set(steps)) != len(steps):
+            raise ValueError(
+                f"policy.history_steps must be distinct whole numbers of steps >= 1 (e.g. [5,15]), "
+                f"got {steps!r}"
+            )
+        self.history_steps = tuple(sorted(steps, reverse=True))
+
+    @property
+    def observation_delta_indices(self) -> list[int] | None:
+        """The past frames (oldest first), then the current one; None without history."""
+        if not self.history_steps:
+            return None
+        return [-k for k in self.history_steps] + [0]
+
+    def head_width(self, feature_dim: int) -> int:
+        """Input size of the behaviour-cloning head: the representation of each frame it reads.
+
+        Args:
+            feature_dim: size of one frame's representation.
+
+        Returns:
+            ``feature_dim`` times the number of frames.
+        """
+        return feature_dim * (1 + len(self.history_steps))
 
     @property
     def trains_representation(self) -> bool:

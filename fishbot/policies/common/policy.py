@@ -126,11 +126,35 @@ class StagedPolicy(ImagePolicy):
             What the behaviour-cloning head reads (B, ·), and the named loss terms.
         """
 
+    def __init__(self, config: StagedPolicyConfig, **kwargs: Any) -> None:
+        super().__init__(config, **kwargs)
+        self._history: list[Tensor] = []
+
+    def reset(self) -> None:
+        """Forget the past frames' representations (``history_steps``): call it before each episode."""
+        self._history = []
+
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
-        """Args: batch: a preprocessed batch (only the image is read). Returns: (B, action_dim)."""
+        """Args: batch: a preprocessed batch (only the image is read). Returns: (B, action_dim).
+
+        Raises:
+            ValueError: with ``history_steps``, a batch size other than the episode's (no ``reset()``).
+        """
         features, _ = self.encoder(image_input(batch))
-        return self.bc_head(features)
+        steps = self.config.history_steps
+        if not steps:
+            return self.bc_head(features)
+        if self._history and self._history[-1].shape != features.shape:
+            raise ValueError(
+                f"this policy remembers past frames (history_steps={list(steps)}) of a batch of "
+                f"{self._history[-1].shape[0]}, got {features.shape[0]}; call policy.reset() between episodes"
+            )
+        if not self._history:  # the episode's first frame stands in for the frames before it
+            self._history = [features] * steps[0]
+        past = [self._history[-k] for k in steps]
+        self._history = [*self._history[1:], features]
+        return self.bc_head(torch.cat([*past, features], dim=1))
 
     def forward(self, batch: dict[str, Tensor], **kwargs: Any) -> tuple[Tensor, dict[str, float]]:
         """The stage's loss.
@@ -143,6 +167,14 @@ class StagedPolicy(ImagePolicy):
             The weighted sum of the stage's terms, and each term's value for the training log.
         """
         cfg = self.config
+        past_features = None
+        if cfg.history_steps:
+            batch, past_images = split_history(batch, len(cfg.history_steps))
+            if cfg.train_stage != "representation":
+                with torch.no_grad():
+                    b, t = past_images.shape[:2]
+                    past, _ = self.encoder(past_images.flatten(0, 1) * 2.0 - 1.0)
+                    past_features = past.reshape(b, t * past.shape[1])
         x = image_input(batch)
         if cfg.train_stage == "control":
             with torch.no_grad():
@@ -152,9 +184,10 @@ class StagedPolicy(ImagePolicy):
             features, terms = self.representation_loss(x, batch)
         if cfg.train_stage != "representation":
             # The head learns on the latent mean (or predicted pose); joint mode lets its gradient shape it.
+            head_input = features if past_features is None else torch.cat([past_features, features], dim=1)
             terms["action_loss"] = (
                 cfg.action_weight,
-                F.mse_loss(self.bc_head(features), batch[schema.KEY_ACTION]),
+                F.mse_loss(self.bc_head(head_input), batch[schema.KEY_ACTION]),
             )
         loss = x.new_zeros(())
         for weight, value in terms.values():
@@ -185,6 +218,33 @@ class VAEPolicy(StagedPolicy):
             "kl": (self.config.beta, kl_divergence(mu, logvar).mean()),
         }
         return mu, z, terms
+
+
+def split_history(batch: dict[str, Tensor], n_past: int) -> tuple[dict[str, Tensor], Tensor]:
+    """A training batch with past frames (``observation_delta_indices``) split into now and the past.
+
+    Args:
+        batch: observations stacked along dim 1, oldest first, the current frame last.
+        n_past: the number of past frames.
+
+    Returns:
+        The batch with each observation at the current frame, and the past images (B, n_past, 3, H, W).
+
+    Raises:
+        ValueError: the image is not stacked as ``history_steps`` asks.
+    """
+    images = batch[schema.KEY_IMAGE]
+    if images.ndim != 5 or images.shape[1] != n_past + 1:
+        raise ValueError(
+            f"history_steps asks for {n_past} past frames, so '{schema.KEY_IMAGE}' must be "
+            f"(B, {n_past + 1}, 3, H, W), got {tuple(images.shape)}; train through lerobot-train, which "
+            "stacks the frames from the config's observation_delta_indices"
+        )
+    now = {
+        k: v[:, -1] if k.startswith("observation.") and not k.endswith("_is_pad") and v.ndim >= 2 else v
+        for k, v in batch.items()
+    }
+    return now, images[:, :-1]
 
 
 def check_gate_labels(config: ImagePolicyConfig, meta: Any) -> None:
