@@ -344,6 +344,33 @@ entries:
         full_track_successes: 3
         fish: 3
         collisions: 0
+  - suite: sharp
+    motion_mode: kinematic
+    gates_passed: 96
+    gates_total: 246
+    rate: 0.3902439024390244
+    ci95: [0.3314, 0.4524]
+    full_track_successes: 5
+    fish: 13
+    collisions: 4
+    source: docs/results/sharp-selection/results.json
+    conditions:
+      circle:
+        gates_passed: 1
+        gates_total: 126
+        rate: 0.007936507936507936
+        ci95: [0.0014, 0.0436]
+        full_track_successes: 0
+        fish: 3
+        collisions: 2
+      tracks_sharp:
+        gates_passed: 95
+        gates_total: 120
+        rate: 0.7916666666666666
+        ci95: [0.7105, 0.8547]
+        full_track_successes: 5
+        fish: 10
+        collisions: 2
   reference_actions:
   - [1.140559, -0.000198, 0.021877, -0.003247]
   - [1.139018, 0.011368, 0.033362, 0.135347]
@@ -354,7 +381,7 @@ entries:
   - [1.115645, 0.039643, -0.181696, 0.093068]
   - [1.144546, -0.00201, 0.140038, 0.016684]
   files:
-    README.md: 5536cedcef72061b703f9c50a6b130c6e6238f66c12b621803270373ff3a10f3
+    README.md: eff68b611ed10724430c8d43dc0bb8ec954c52c2c29b13c55c2385c1fbe13513
     config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
     model.safetensors: 14fbfb7800ecbe9b83a6fa456717df9609b2c7d0423c2e39cc95fa18cd4dd587
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -362,6 +389,202 @@ entries:
     policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
     policy_preprocessor_step_3_normalizer_processor.safetensors: a23f81e4efc534f641916f57331a0d5aac7577004491cbb9ba1f8f145981e7f4
     train_config.json: dffebcb4b79377d1f833ade5402de821dd5932952a0bc382d19a7e8f70795ffc
+- name: cmvae
+  version: 0.3.0
+  policy_type: cmvae
+  strategy: BC_unc
+  summary: 'BC_unc: cmvae 0.2.0 after one DAgger round on sharp random tracks: the policy flew 54 of the 72 fish
+    of 24 new sharp 12-gate tracks while the expert labelled the states it visited, and 500 fine-tuning steps at
+    a tenth of the learning rate on that round merged with the broad recipe.'
+  dataset:
+    recipe: fishbot_sharp_dagger
+    repo_id: fishbot/broad_train
+    scenes: 88
+    frames: 126232
+    description: One DAgger round of this recipe (24 scenes, 47,223 frames, cmvae 0.2.0 driving 70 % of the fish)
+      merged with fishbot_broad_train (64 scenes, 79,009 frames); the merge keeps the broad set's repo id.
+    commands:
+    - fishbot-record --recipe=fishbot_broad_train --root=outputs/datasets/fishbot/broad_train
+    - '# the DAgger round is recorded and merged by the training command below'
+    recipe_sha256: e6967e2006ac121e2927856a203a1295a56bb4c5f38cd986ddcf2c012970f493
+  training:
+    steps: 500
+    wall_time_s: 197
+    commands:
+    - python scripts/train_policy.py --policy_type=cmvae --dataset_root=outputs/datasets/fishbot/broad_train \
+    - '  --dagger_from=policies/cmvae/0.2.0 --dagger_recipe=fishbot_sharp_dagger --dagger_rounds=1 \'
+    - '  --dagger_beta=0.7 --dagger_steps=500 --dagger_lr=1e-4 --save_freq=500 \'
+    - '  --output_dir=outputs/train/broad/cmvae_dagger_sharp -- --policy.device=cpu --num_workers=1 --log_freq=100'
+    notes: Recording the round took 216 s (326 s beside other jobs) and training 197 s, on top of 0.2.0's 1456 s;
+      the command from scratch gives these exact weights. Chosen on the sharp suite (its own tracks, not the held-out
+      suite's) over step 1000 of the same fine-tune, a second DAgger round, learning rate 3e-4, annealing 0.2.0
+      on its own data at 1e-4, and a memory variant (history_steps=[15,5]); see docs/results.md.
+  limits:
+  - Held-out 94.7 %, short of the 95 % goal; sharp random tracks (curvature 0.09 rad/m, 12 gates) pass 41 of 60
+    held-out gates. When the fish leaves a hairpin off the expert's line, the next gate is out of its 80° view and
+    it flies on straight.
+  - The circle started from its centre (the single suite) passes 0 gates, as 0.2.0.
+  - Trained and measured in kinematic mode only.
+  hub_repo: fishbot/fishbot-cmvae
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 450
+    gates_total: 450
+    rate: 1.0
+    ci95: [0.9915, 1.0]
+    full_track_successes: 30
+    fish: 30
+    collisions: 105
+    source: docs/results/paper-kinematic-0.3.0/results.json
+    conditions: {}
+  - suite: heldout
+    motion_mode: kinematic
+    gates_passed: 341
+    gates_total: 360
+    rate: 0.9472222222222222
+    ci95: [0.919, 0.966]
+    full_track_successes: 32
+    fish: 35
+    collisions: 1
+    source: docs/results/heldout-kinematic-0.3.0/results.json
+    conditions:
+      clear_bright:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      dim:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      large_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      murky_green:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      small_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 1
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+      tracks_sharp:
+        gates_passed: 41
+        gates_total: 60
+        rate: 0.6833333333333333
+        ci95: [0.5577, 0.7869]
+        full_track_successes: 2
+        fish: 5
+        collisions: 0
+  - suite: single
+    motion_mode: kinematic
+    gates_passed: 54
+    gates_total: 180
+    rate: 0.3
+    ci95: [0.2378, 0.3706]
+    full_track_successes: 6
+    fish: 9
+    collisions: 0
+    source: docs/results/single-kinematic-0.3.0/results.json
+    conditions:
+      circle:
+        gates_passed: 0
+        gates_total: 126
+        rate: 0.0
+        ci95: [0.0, 0.0296]
+        full_track_successes: 0
+        fish: 3
+        collisions: 0
+      s_curve:
+        gates_passed: 30
+        gates_total: 30
+        rate: 1.0
+        ci95: [0.8865, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+      straight:
+        gates_passed: 24
+        gates_total: 24
+        rate: 1.0
+        ci95: [0.862, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+  - suite: sharp
+    motion_mode: kinematic
+    gates_passed: 98
+    gates_total: 246
+    rate: 0.3983739837398374
+    ci95: [0.3392, 0.4607]
+    full_track_successes: 7
+    fish: 13
+    collisions: 2
+    source: docs/results/sharp-selection/results.json
+    conditions:
+      circle:
+        gates_passed: 0
+        gates_total: 126
+        rate: 0.0
+        ci95: [0.0, 0.0296]
+        full_track_successes: 0
+        fish: 3
+        collisions: 1
+      tracks_sharp:
+        gates_passed: 98
+        gates_total: 120
+        rate: 0.8166666666666667
+        ci95: [0.738, 0.8757]
+        full_track_successes: 7
+        fish: 10
+        collisions: 1
+  reference_actions:
+  - [1.097461, -0.001165, -0.012033, 0.024783]
+  - [1.085096, 0.006159, -0.008371, 0.173187]
+  - [1.013521, 0.002033, -0.003039, 0.059712]
+  - [1.127576, -0.009231, -0.021594, -0.205529]
+  - [1.072633, -0.007434, 0.215855, 0.12935]
+  - [0.918823, -0.013126, 0.340702, 0.03833]
+  - [1.092018, 0.039432, -0.1451, 0.107995]
+  - [1.135396, -0.008547, 0.081776, 0.056063]
+  files:
+    README.md: 51a882decf6ae517549b397fc1c4eecbea06213ac91843e369e18f9c0d3d7f22
+    config.json: 94c3edb95d5cf5ae50b493ea10598063cfdaed0db7a508bddce75f661ca63e13
+    model.safetensors: b2aa8e2bdd4e34cfeec6e26ab2428c613b4384454d9cea6486edd7626ad146b5
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: 68b4e3ec0a365af633aa46827256010898a81a1f1155ce5e79c792ab800eac6c
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: e6ca4a13a1126ad886982b5da9b9f97ec8b1d915b054de02314308068e03d3d1
+    train_config.json: 4752175db46ee233be5f8b106fb66c08c907db2096609d1a2a3cc59dfe282113
 - name: bc_con
   version: 0.1.0
   policy_type: cmvae

@@ -10,6 +10,13 @@ decoders are frozen and only the behaviour-cloning head trains on the expert's a
 stages (``bc_full``) trains once, end to end. Extra arguments after ``--`` go to every ``lerobot-train``
 call.
 
+``--dagger_rounds=N`` then runs N DAgger rounds: record with the checkpoint driving ``--dagger_beta`` of
+the fish (the expert's commands stored on the states it visits), merge with the training set and every
+earlier round, fine-tune from the checkpoint. ``--dagger_from`` starts the rounds from a trained
+checkpoint (a zoo entry) instead of training one; ``--dagger_recipe`` records another recipe than the
+training set's, round r at that recipe's seed + r - 1; ``--dagger_lr`` sets the fine-tunes' learning
+rate (``cmvae`` 0.3.0 came from ``--dagger_from=policies/cmvae/0.2.0 --dagger_recipe=fishbot_sharp_dagger``).
+
 ``lerobot-train --policy.path`` without ``--resume`` replaces a checkpoint's normalisation stats with
 the new dataset's; for these policies that cannot unsettle the frozen encoder: images are not
 normalised with dataset stats at all ([0, 1] → [-1, 1] inside the model), and the action stats the
@@ -205,9 +212,13 @@ def dagger(
         The final checkpoint.
     """
     recipe_info = read_fishbot_meta(root)["recipe"]
-    seed = int(recipe_info.get("seed", 0))
+    seed = int(recipe_info.get("seed", 0))  # round r: seed + r, new scenes of the training recipe
     recipe = a.dagger_recipe
-    if recipe is None:  # the dataset's own recording config, as a recipe file
+    if recipe is not None:  # a recipe of its own: round r records its plan at its seed + r - 1
+        from fishbot.cli.record import parse_args as record_args
+
+        seed = record_args([f"--recipe={recipe}"]).seed - 1
+    else:  # the dataset's own recording config, as a recipe file
         import yaml
 
         per_run = ("root", "recipe", "resume", "push_to_hub", "private", "policy_path", "dagger_beta", "seed")
@@ -217,6 +228,8 @@ def dagger(
         recipe = str(recipe_file)
     rounds = []
     shared = [c for c in common if not c.startswith(("--dataset.root=", "--dataset.repo_id="))]
+    if a.dagger_lr is not None:
+        shared.append(f"--policy.optimizer_lr={a.dagger_lr}")
     for r in range(1, a.dagger_rounds + 1):
         base = out / "dagger" / f"round-{r}"
         extra = [f"--max_steps={a.dagger_max_steps}"] if a.dagger_max_steps else []
@@ -263,6 +276,17 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--dagger_beta", type=float, default=1.0, help="share of the fish the policy drives")
     p.add_argument("--dagger_steps", type=int, default=1000, help="fine-tuning steps per round")
     p.add_argument("--dagger_max_steps", type=int, default=None, help="cap on a DAgger scene's steps")
+    p.add_argument(
+        "--dagger_lr",
+        type=float,
+        default=None,
+        help="learning rate of each round's fine-tune (default: the policy's)",
+    )
+    p.add_argument(
+        "--dagger_from",
+        default=None,
+        help="a checkpoint folder (e.g. a zoo entry) the DAgger rounds start from; nothing else trains",
+    )
     p.add_argument("--output_dir", default=None, help="default outputs/train/<policy_type>")
     a = p.parse_args(argv)
     root = Path(a.dataset_root)
@@ -279,7 +303,13 @@ def main(argv: list[str] | None = None) -> None:
     out = Path(a.output_dir or f"outputs/train/{a.policy_type}")
     common = dataset_args(repo_id, root, a.batch_size, a.save_freq, extra)
     single = a.steps or a.control_steps
-    if not is_staged(a.policy_type):
+    if a.dagger_from is not None:
+        final = Path(a.dagger_from)
+        if not a.dagger_rounds:
+            p.error("--dagger_from starts DAgger rounds from a checkpoint: give --dagger_rounds >= 1")
+        if not (final / "config.json").is_file():
+            p.error(f"--dagger_from {final} is not a checkpoint folder (no config.json)")
+    elif not is_staged(a.policy_type):
         train_run(out, single, [f"--policy.type={a.policy_type}", *common])
         final = out / "checkpoints" / "last" / "pretrained_model"
     elif a.schedule == "joint":

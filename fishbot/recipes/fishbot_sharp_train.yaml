@@ -1,7 +1,7 @@
 # Sharp-turn and circle supplement: the two track families the broad-data CM-VAE (cmvae 0.2.0) flies
 # worst, long random tracks of 12 gates 7 m apart at curvature 0.09 rad/m and the circle's start from
 # its centre, under fishbot_broad_train's water, light and gate ranges. Used alone for the zoo's
-# fine-tuning experiment and merged with fishbot_broad_train for cmvae 0.3.0; new seeds, so none of
+# fine-tuning experiment and merged with fishbot_broad_train (docs/results.md); new seeds, so none of
 # its tracks is a held-out suite track.
 # Reproduce: fishbot-record --recipe=fishbot_sharp_train --root=outputs/datasets/fishbot/sharp_train
 repo_id: fishbot/sharp_train

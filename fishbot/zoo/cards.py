@@ -126,7 +126,8 @@ def model_card(entry: ZooEntry) -> str:
         "## Training data",
         "",
         f"The `{ds['recipe']}` recipe (recipe file sha256 `{ds['recipe_sha256']}`): {ds['scenes']} scenes, "
-        f"{ds['frames']:,} frames, repo id `{ds['repo_id']}`.",
+        f"{ds['frames']:,} frames, repo id `{ds['repo_id']}`."
+        + (f" {ds['description']}" if "description" in ds else ""),
         "",
         "```bash",
         *ds["commands"],

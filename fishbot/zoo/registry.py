@@ -94,7 +94,9 @@ class ZooEntry:
     """The paper's name for it (BC_unc, BC_con, BC_reg, BC_img, BC_full)."""
     summary: str
     dataset: dict[str, Any]
-    """``recipe`` (a shipped recipe's name), ``recipe_sha256``, ``repo_id``, ``frames``, ``scenes``."""
+    """``recipe`` (a shipped recipe's name), ``recipe_sha256``, ``repo_id``, ``frames``, ``scenes``,
+    ``commands`` and optionally ``description`` (how the training set was made from the recipe, e.g. a
+    merge)."""
     training: dict[str, Any]
     """``commands`` (list of shell lines), ``steps``, ``wall_time_s``, ``notes``."""
     limits: list[str]

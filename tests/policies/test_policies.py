@@ -426,3 +426,30 @@ def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path):
     final = round_dir / "train" / "checkpoints" / "last" / "pretrained_model"
     config = json.loads((final / "config.json").read_text())
     assert config["type"] == "bc_full" and proc.stdout.strip().endswith(f"checkpoint: {final}")
+
+
+def test_dagger_from_a_checkpoint_with_its_own_recipe_and_learning_rate(smoke_root, tmp_path):
+    """--dagger_from: the rounds start from a given checkpoint and nothing else trains; round 1 records
+    --dagger_recipe at that recipe's own seed, and --dagger_lr sets the fine-tune's learning rate."""
+    from fishbot.cli.record import parse_args as record_args
+    from fishbot.policies.reference import save_toy_checkpoint
+
+    script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
+    start = save_toy_checkpoint(tmp_path / "start", "bc_full")
+    out = tmp_path / "run"
+    cmd = [sys.executable, str(script), "--policy_type=bc_full", f"--dataset_root={smoke_root}"]
+    cmd += [f"--dagger_from={start}", "--dagger_recipe=fishbot_smoke", "--dagger_lr=2e-4"]
+    cmd += ["--batch_size=4", f"--output_dir={out}", "--dagger_steps=2", "--dagger_max_steps=15", "--"]
+    cmd += ["--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
+    refused = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+    assert refused.returncode == 2 and "give --dagger_rounds >= 1" in refused.stderr and not out.exists()
+    cmd.insert(cmd.index("--"), "--dagger_rounds=1")
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert not (out / "checkpoints").exists()  # no training of its own
+    round_dir = out / "dagger" / "round-1"
+    recorded = json.loads((round_dir / "data" / "meta" / "fishbot.json").read_text())["recipe"]
+    assert recorded["seed"] == record_args(["--recipe=fishbot_smoke"]).seed
+    train_config = round_dir / "train" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    config = json.loads(train_config.read_text())
+    assert config["optimizer"]["lr"] == 2e-4 and config["policy"]["pretrained_path"] == str(start)

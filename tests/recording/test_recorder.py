@@ -270,3 +270,35 @@ def test_lerobot_train_dataset_factory_loads_it(smoke_dataset, tmp_path, lerobot
     assert "End of training" in lerobot.train(root, tmp_path / "train", *act).log
     checkpoint = tmp_path / "train" / "checkpoints" / "000002" / "pretrained_model"
     assert (checkpoint / "model.safetensors").is_file()
+
+
+def test_gate_visibility_script_counts_the_labelled_frames(smoke_root):
+    """scripts/gate_visibility.py: one row per dataset, over its labelled frames, shares in [0, 1]."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import numpy as np
+    import pandas as pd
+
+    script = Path(__file__).resolve().parents[2] / "scripts" / "gate_visibility.py"
+    out = subprocess.run(
+        [sys.executable, str(script), str(smoke_root)],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=120,
+    ).stdout.splitlines()
+    frames = pd.concat(pd.read_parquet(f) for f in sorted((smoke_root / "data").glob("**/*.parquet")))
+    labelled = int(
+        np.sum(np.concatenate([np.atleast_1d(v) for v in frames["observation.gate_pose_valid"]]) > 0.5)
+    )
+    row = out[-1].split("|")
+    assert str(smoke_root) in row[1] and int(row[2].replace(",", "")) == labelled
+    shares = [float(x) for x in re.findall(r"([\d.]+)%", out[-1])]
+    assert len(shares) == 3 and shares[0] >= shares[1] >= shares[2] >= 0.0  # wider angles, fewer frames
+    bad = subprocess.run(
+        [sys.executable, str(script), str(smoke_root / "meta")], capture_output=True, text=True
+    )
+    assert bad.returncode != 0 and "not a recorded LeRobot dataset" in bad.stderr

@@ -92,6 +92,14 @@ class StagedPolicy(ImagePolicy):
     REPRESENTATION = ("encoder", "image_decoder", "gate_decoder")
     """Attribute names of the modules ``control`` freezes (those a type has)."""
 
+    def __init__(self, config: StagedPolicyConfig, **kwargs: Any) -> None:
+        super().__init__(config, **kwargs)
+        self._history: list[Tensor] = []
+
+    def reset(self) -> None:
+        """Forget the past frames' representations (``history_steps``): call it before each episode."""
+        self._history = []
+
     def apply_stage(self) -> None:
         """Freeze what ``config.train_stage`` does not train."""
         frozen = self.config.train_stage == "control"
@@ -125,14 +133,6 @@ class StagedPolicy(ImagePolicy):
         Returns:
             What the behaviour-cloning head reads (B, ·), and the named loss terms.
         """
-
-    def __init__(self, config: StagedPolicyConfig, **kwargs: Any) -> None:
-        super().__init__(config, **kwargs)
-        self._history: list[Tensor] = []
-
-    def reset(self) -> None:
-        """Forget the past frames' representations (``history_steps``): call it before each episode."""
-        self._history = []
 
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
