@@ -424,7 +424,7 @@ entries:
     held-out gates. When the fish leaves a hairpin off the expert's line, the next gate is out of its 80° view and
     it flies on straight.
   - The circle started from its centre (the single suite) passes 0 gates, as 0.2.0.
-  - Trained and measured in kinematic mode only.
+  - Trained in kinematic mode only; dynamic mode passes 74.9 % on the paper suite (0.2.0: 77.6 %).
   hub_repo: fishbot/fishbot-cmvae
   scores:
   - suite: paper
