@@ -424,7 +424,7 @@ entries:
     held-out gates. When the fish leaves a hairpin off the expert's line, the next gate is out of its 80° view and
     it flies on straight.
   - The circle started from its centre (the single suite) passes 0 gates, as 0.2.0.
-  - Trained in kinematic mode only; dynamic mode passes 74.9 % on the paper suite (0.2.0: 77.6 %).
+  - Trained in kinematic mode only; dynamic mode passes 74.9 % on the paper suite, against 77.6 % for 0.2.0.
   hub_repo: fishbot/fishbot-cmvae
   scores:
   - suite: paper
@@ -437,6 +437,17 @@ entries:
     fish: 30
     collisions: 105
     source: docs/results/paper-kinematic-0.3.0/results.json
+    conditions: {}
+  - suite: paper
+    motion_mode: dynamic
+    gates_passed: 337
+    gates_total: 450
+    rate: 0.7488888888888889
+    ci95: [0.7068, 0.7867]
+    full_track_successes: 15
+    fish: 30
+    collisions: 386
+    source: docs/results/paper-dynamic-0.3.0/results.json
     conditions: {}
   - suite: heldout
     motion_mode: kinematic
@@ -577,7 +588,7 @@ entries:
   - [1.092018, 0.039432, -0.1451, 0.107995]
   - [1.135396, -0.008547, 0.081776, 0.056063]
   files:
-    README.md: 51a882decf6ae517549b397fc1c4eecbea06213ac91843e369e18f9c0d3d7f22
+    README.md: 8a9de7e78e5331bab2820641dcef90f6da3a065c7f637759760e215e3bf63720
     config.json: 94c3edb95d5cf5ae50b493ea10598063cfdaed0db7a508bddce75f661ca63e13
     model.safetensors: b2aa8e2bdd4e34cfeec6e26ab2428c613b4384454d9cea6486edd7626ad146b5
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
