@@ -173,7 +173,7 @@ class StagedPolicy(ImagePolicy):
             if cfg.train_stage != "representation":
                 with torch.no_grad():
                     b, t = past_images.shape[:2]
-                    past, _ = self.encoder(past_images.flatten(0, 1) * 2.0 - 1.0)
+                    past, _ = self.encoder(image_input({schema.KEY_IMAGE: past_images.flatten(0, 1)}))
                     past_features = past.reshape(b, t * past.shape[1])
         x = image_input(batch)
         if cfg.train_stage == "control":
