@@ -14,13 +14,18 @@ call.
 the fish (the expert's commands stored on the states it visits), merge with the training set and every
 earlier round, fine-tune from the checkpoint. ``--dagger_from`` starts the rounds from a trained
 checkpoint (a zoo entry) instead of training one; ``--dagger_recipe`` records another recipe than the
-training set's, round r at that recipe's seed + r - 1; ``--dagger_lr`` sets the fine-tunes' learning
+training set's, round r at that recipe's seed + r - 1; ``--dagger_merge`` adds earlier rounds (of
+another run) to every aggregate, after the training set; ``--dagger_lr`` sets the fine-tunes' learning
 rate (``cmvae`` 0.3.0 came from ``--dagger_from=policies/cmvae/0.2.0 --dagger_recipe=fishbot_sharp_dagger``).
 
 ``lerobot-train --policy.path`` without ``--resume`` replaces a checkpoint's normalisation stats with
-the new dataset's; for these policies that cannot unsettle the frozen encoder: images are not
-normalised with dataset stats at all ([0, 1] → [-1, 1] inside the model), and the action stats the
-head is trained against are the ones of the dataset it is trained on.
+the new dataset's. Images are not normalised with dataset stats at all ([0, 1] → [-1, 1] inside the
+model), and the action and state ranges did not move in the rounds measured, but the gate labels'
+min-max range grows in a DAgger round: the learner visits states with the gate far off or behind it,
+and the rescaled targets move the latent that a joint fine-tune starts from. ``--dagger_keep_stats``
+keeps the start checkpoint's stats (as a resumed run does): it writes them into the aggregate's
+``meta/stats.json`` for the features the checkpoint normalises, and keeps the data's own stats in
+``meta/stats_data.json``.
 """
 
 from __future__ import annotations
@@ -195,6 +200,49 @@ def aggregate(repo_id: str, roots: list[Path], out: Path) -> None:
     tmp.rename(out)
 
 
+def pin_stats(dataset_root: Path, checkpoint: Path) -> list[str]:
+    """Give ``dataset_root`` the normalisation stats of ``checkpoint`` for the features it normalises.
+
+    ``lerobot-train --policy.path`` normalises with the dataset's ``meta/stats.json``; this makes a
+    fine-tune on the dataset normalise exactly as the checkpoint did. The data's own stats are kept in
+    ``meta/stats_data.json`` (written once, so that a rerun leaves them).
+
+    Args:
+        dataset_root: a LeRobot dataset (a DAgger aggregate).
+        checkpoint: a ``pretrained_model`` folder saved by ``lerobot-train``.
+
+    Returns:
+        The features whose stats were replaced.
+    """
+    from safetensors.torch import load_file
+
+    steps = json.loads((checkpoint / "policy_preprocessor.json").read_text())["steps"]
+    normalizers = [
+        s for s in steps if s.get("registry_name") == "normalizer_processor" and s.get("state_file")
+    ]
+    if not normalizers:
+        raise SystemExit(
+            f"{checkpoint} has no saved normaliser stats (no normalizer_processor state in "
+            "policy_preprocessor.json): --dagger_keep_stats needs a checkpoint saved by lerobot-train"
+        )
+    features = set(normalizers[0]["config"].get("features", {}))
+    tensors = load_file(checkpoint / normalizers[0]["state_file"])
+    meta = dataset_root / "meta"
+    stats = json.loads((meta / "stats.json").read_text())
+    if not (meta / "stats_data.json").is_file():
+        (meta / "stats_data.json").write_text(json.dumps(stats, indent=4))
+    pinned = set()
+    for key, value in tensors.items():
+        feature, stat = key.rsplit(".", 1)
+        if feature in features and stat in stats.get(feature, {}):
+            stats[feature][stat] = value.tolist()
+            pinned.add(feature)
+    tmp = meta / "stats.json.tmp"
+    tmp.write_text(json.dumps(stats, indent=4))
+    tmp.replace(meta / "stats.json")
+    return sorted(pinned)
+
+
 def dagger(
     a: argparse.Namespace, repo_id: str, root: Path, out: Path, checkpoint: Path, common: list[str]
 ) -> Path:
@@ -235,7 +283,12 @@ def dagger(
         extra = [f"--max_steps={a.dagger_max_steps}"] if a.dagger_max_steps else []
         record_round(recipe, seed + r, checkpoint, a.dagger_beta, base / "data", extra)
         rounds.append(base / "data")
-        aggregate(repo_id, [root, *rounds], base / "aggregate")
+        aggregate(repo_id, [root, *map(Path, a.dagger_merge), *rounds], base / "aggregate")
+        if a.dagger_keep_stats:
+            pinned = pin_stats(base / "aggregate", checkpoint)
+            print(
+                f"= {base / 'aggregate'} normalises {', '.join(pinned)} with {checkpoint}'s stats", flush=True
+            )
         train_run(
             base / "train",
             a.dagger_steps,
@@ -283,6 +336,17 @@ def main(argv: list[str] | None = None) -> None:
         help="learning rate of each round's fine-tune (default: the policy's)",
     )
     p.add_argument(
+        "--dagger_merge",
+        action="append",
+        default=[],
+        help="an earlier round's dataset (e.g. of another run) merged into every aggregate; repeatable",
+    )
+    p.add_argument(
+        "--dagger_keep_stats",
+        action="store_true",
+        help="fine-tune each round with the start checkpoint's normalisation stats, not the aggregate's",
+    )
+    p.add_argument(
         "--dagger_from",
         default=None,
         help="a checkpoint folder (e.g. a zoo entry) the DAgger rounds start from; nothing else trains",
@@ -303,6 +367,11 @@ def main(argv: list[str] | None = None) -> None:
     out = Path(a.output_dir or f"outputs/train/{a.policy_type}")
     common = dataset_args(repo_id, root, a.batch_size, a.save_freq, extra)
     single = a.steps or a.control_steps
+    for merged in a.dagger_merge:
+        if not (Path(merged) / "meta" / "info.json").is_file():
+            p.error(f"--dagger_merge {merged} is not a LeRobot dataset (no meta/info.json)")
+    if a.dagger_merge and not a.dagger_rounds:
+        p.error("--dagger_merge adds data to DAgger rounds: give --dagger_rounds >= 1")
     if a.dagger_from is not None:
         final = Path(a.dagger_from)
         if not a.dagger_rounds:

@@ -39,7 +39,7 @@ def toy_checkpoint(tmp_path_factory):
 
 
 def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
-    assert {"paper", "single", "heldout", "sharp", "smoke"} <= set(suites())
+    assert {"paper", "single", "heldout", "sharp", "val", "smoke"} <= set(suites())
     paper = get_suite("paper")
     assert paper.conditions[0].task == "noisy_s_curve" and paper.conditions[0].n_fish == 3
     assert sum(c.n_fish * c.trials for c in paper.conditions) * 15 == 450  # Table 1's traversals
@@ -58,6 +58,15 @@ def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
     sharp_seeds = {s.seed for s in sharp if s.kind == "random"}
     assert len(sharp_seeds) == 10 and not sharp_seeds & heldout
     assert not {("random", seed) for seed in sharp_seeds} & recorded
+    # The selection suite repeats the held-out conditions on tracks new to all of those.
+    val = get_suite("val")
+    held = get_suite("heldout")
+    assert [c.name for c in val.conditions] == [c.name for c in held.conditions]
+    for v, h in zip(val.conditions, held.conditions, strict=True):
+        assert (v.task, v.water, v.n_fish) == (h.task, h.water, h.n_fish)
+    val_seeds = {c.track_spec(k).seed for c in val.conditions for k in range(c.trials)}
+    assert len(val_seeds) == sum(c.trials for c in val.conditions) and not val_seeds & (heldout | sharp_seeds)
+    assert not {("random", seed) for seed in val_seeds} & recorded
 
 
 def test_unknown_suite_names_the_valid_ones():

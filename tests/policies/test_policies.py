@@ -13,6 +13,7 @@ import pytest
 import torch
 from lerobot.configs import FeatureType, PolicyFeature, PreTrainedConfig
 from lerobot.policies.factory import get_policy_class
+from safetensors.torch import load_file
 
 from fishbot import schema
 from fishbot.policies import LEARNED_POLICY_TYPES as TYPES
@@ -408,12 +409,12 @@ def test_old_config_migration_stays_strict_about_unknown_fields(tmp_path):
 
 def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path):
     """scripts/train_policy.py --dagger_rounds=1: train, roll the checkpoint out with the expert
-    labelling, aggregate, fine-tune from the checkpoint on the aggregate."""
+    labelling, aggregate (with the --dagger_merge data), fine-tune from the checkpoint on the aggregate."""
     script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
     cmd = [sys.executable, str(script), "--policy_type=bc_full", f"--dataset_root={smoke_root}", "--steps=2"]
     out = tmp_path / "run"
     cmd += ["--batch_size=4", f"--output_dir={out}", "--dagger_rounds=1", "--dagger_steps=2"]
-    cmd += ["--dagger_max_steps=15", "--"]
+    cmd += ["--dagger_max_steps=15", f"--dagger_merge={smoke_root}", "--"]
     cmd += ["--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
     proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -422,7 +423,7 @@ def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path):
     assert episodes and all(e["policy_drove"] for e in episodes) and all(e["frames"] <= 15 for e in episodes)
     base = json.loads((smoke_root / "meta" / "info.json").read_text())["total_episodes"]
     merged = json.loads((round_dir / "aggregate" / "meta" / "info.json").read_text())["total_episodes"]
-    assert merged == base + len(episodes)
+    assert merged == 2 * base + len(episodes)  # the training set, the merged copy of it, the round
     final = round_dir / "train" / "checkpoints" / "last" / "pretrained_model"
     config = json.loads((final / "config.json").read_text())
     assert config["type"] == "bc_full" and proc.stdout.strip().endswith(f"checkpoint: {final}")
@@ -430,7 +431,8 @@ def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path):
 
 def test_dagger_from_a_checkpoint_with_its_own_recipe_and_learning_rate(smoke_root, tmp_path):
     """--dagger_from: the rounds start from a given checkpoint and nothing else trains; round 1 records
-    --dagger_recipe at that recipe's own seed, and --dagger_lr sets the fine-tune's learning rate."""
+    --dagger_recipe at that recipe's own seed, and --dagger_lr sets the fine-tune's learning rate;
+    --dagger_keep_stats fine-tunes with the start's normalisation stats, the data's kept beside."""
     from fishbot.cli.record import parse_args as record_args
     from fishbot.policies.reference import save_toy_checkpoint
 
@@ -438,11 +440,24 @@ def test_dagger_from_a_checkpoint_with_its_own_recipe_and_learning_rate(smoke_ro
     start = save_toy_checkpoint(tmp_path / "start", "bc_full")
     out = tmp_path / "run"
     cmd = [sys.executable, str(script), "--policy_type=bc_full", f"--dataset_root={smoke_root}"]
-    cmd += [f"--dagger_from={start}", "--dagger_recipe=fishbot_smoke", "--dagger_lr=2e-4"]
+    cmd += [
+        f"--dagger_from={start}",
+        "--dagger_recipe=fishbot_smoke",
+        "--dagger_lr=2e-4",
+        "--dagger_keep_stats",
+    ]
     cmd += ["--batch_size=4", f"--output_dir={out}", "--dagger_steps=2", "--dagger_max_steps=15", "--"]
     cmd += ["--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
     refused = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
     assert refused.returncode == 2 and "give --dagger_rounds >= 1" in refused.stderr and not out.exists()
+    bad_merge = [
+        *cmd[: cmd.index("--")],
+        "--dagger_rounds=1",
+        f"--dagger_merge={tmp_path}",
+        *cmd[cmd.index("--") :],
+    ]
+    refused = subprocess.run(bad_merge, capture_output=True, text=True, env=ENV, timeout=600)
+    assert refused.returncode == 2 and "is not a LeRobot dataset" in refused.stderr and not out.exists()
     cmd.insert(cmd.index("--"), "--dagger_rounds=1")
     proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -453,3 +468,14 @@ def test_dagger_from_a_checkpoint_with_its_own_recipe_and_learning_rate(smoke_ro
     train_config = round_dir / "train" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     config = json.loads(train_config.read_text())
     assert config["optimizer"]["lr"] == 2e-4 and config["policy"]["pretrained_path"] == str(start)
+    meta = round_dir / "aggregate" / "meta"
+    own = json.loads((meta / "stats_data.json").read_text())[schema.KEY_ACTION]
+    used = json.loads((meta / "stats.json").read_text())[schema.KEY_ACTION]
+    start_stats = load_file(start / "policy_postprocessor_step_0_unnormalizer_processor.safetensors")
+    final_stats = load_file(
+        train_config.parent / "policy_postprocessor_step_0_unnormalizer_processor.safetensors"
+    )
+    for stat in ("min", "max"):
+        key = f"{schema.KEY_ACTION}.{stat}"
+        assert used[stat] == start_stats[key].tolist() != own[stat]  # the data's own range is narrower
+        assert torch.equal(final_stats[key], start_stats[key])
