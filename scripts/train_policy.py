@@ -230,7 +230,9 @@ def pin_stats(dataset_root: Path, checkpoint: Path) -> list[str]:
     meta = dataset_root / "meta"
     stats = json.loads((meta / "stats.json").read_text())
     if not (meta / "stats_data.json").is_file():
-        (meta / "stats_data.json").write_text(json.dumps(stats, indent=4))
+        tmp = meta / "stats_data.json.tmp"
+        tmp.write_text(json.dumps(stats, indent=4))
+        tmp.replace(meta / "stats_data.json")
     pinned = set()
     for key, value in tensors.items():
         feature, stat = key.rsplit(".", 1)
