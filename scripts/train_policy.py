@@ -24,8 +24,8 @@ model), and the action and state ranges did not move in the rounds measured, but
 min-max range grows in a DAgger round: the learner visits states with the gate far off or behind it,
 and the rescaled targets move the latent that a joint fine-tune starts from. ``--dagger_keep_stats``
 keeps the start checkpoint's stats (as a resumed run does): it writes them into the aggregate's
-``meta/stats.json`` for the features the checkpoint normalises, and keeps the data's own stats in
-``meta/stats_data.json``.
+``meta/stats.json`` for the features the checkpoint normalises, keeps the data's own stats in
+``meta/stats_data.json``, and prints each min-max range it changes.
 """
 
 from __future__ import annotations
@@ -38,7 +38,9 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 from lerobot.configs import PreTrainedConfig
 
 from fishbot.policies import LEARNED_POLICY_TYPES
@@ -205,7 +207,8 @@ def pin_stats(dataset_root: Path, checkpoint: Path) -> list[str]:
 
     ``lerobot-train --policy.path`` normalises with the dataset's ``meta/stats.json``; this makes a
     fine-tune on the dataset normalise exactly as the checkpoint did. The data's own stats are kept in
-    ``meta/stats_data.json`` (written once, so that a rerun leaves them).
+    ``meta/stats_data.json`` (written once, so that a rerun leaves them). Prints each feature whose
+    min-max range the checkpoint's stats change.
 
     Args:
         dataset_root: a LeRobot dataset (a DAgger aggregate).
@@ -214,35 +217,43 @@ def pin_stats(dataset_root: Path, checkpoint: Path) -> list[str]:
     Returns:
         The features whose stats were replaced.
     """
-    from safetensors.torch import load_file
+    from lerobot.processor import NormalizerProcessorStep, PolicyProcessorPipeline
 
-    steps = json.loads((checkpoint / "policy_preprocessor.json").read_text())["steps"]
-    normalizers = [
-        s for s in steps if s.get("registry_name") == "normalizer_processor" and s.get("state_file")
-    ]
+    pipeline = PolicyProcessorPipeline.from_pretrained(checkpoint, config_filename="policy_preprocessor.json")
+    normalizers = [s for s in pipeline.steps if isinstance(s, NormalizerProcessorStep)]
     if not normalizers:
         raise SystemExit(
-            f"{checkpoint} has no saved normaliser stats (no normalizer_processor state in "
-            "policy_preprocessor.json): --dagger_keep_stats needs a checkpoint saved by lerobot-train"
+            f"{checkpoint}'s preprocessor has no normaliser: --dagger_keep_stats has nothing to keep"
         )
-    features = set(normalizers[0]["config"].get("features", {}))
-    tensors = load_file(checkpoint / normalizers[0]["state_file"])
+    kept = {k: v for k, v in normalizers[0].stats.items() if k in normalizers[0].features}
     meta = dataset_root / "meta"
-    stats = json.loads((meta / "stats.json").read_text())
     if not (meta / "stats_data.json").is_file():
         tmp = meta / "stats_data.json.tmp"
-        tmp.write_text(json.dumps(stats, indent=4))
+        tmp.write_text((meta / "stats.json").read_text())
         tmp.replace(meta / "stats_data.json")
-    pinned = set()
-    for key, value in tensors.items():
-        feature, stat = key.rsplit(".", 1)
-        if feature in features and stat in stats.get(feature, {}):
-            stats[feature][stat] = value.tolist()
-            pinned.add(feature)
+    own = json.loads((meta / "stats_data.json").read_text())
+    stats = json.loads((meta / "stats.json").read_text())
+    for feature, values in kept.items():
+        for stat, value in values.items():
+            if stat in stats.get(feature, {}):
+                # in the dataset's own layout (LeRobot reshapes some stats when it loads them)
+                shape = np.shape(stats[feature][stat])
+                stats[feature][stat] = np.asarray(value, dtype=float).reshape(shape).tolist()
+        if feature in own and any(own[feature][b] != stats[feature][b] for b in ("min", "max")):
+            print(
+                f"= {feature}: the data's range {_fmt(own[feature]['min'])} to {_fmt(own[feature]['max'])}, "
+                f"kept {_fmt(stats[feature]['min'])} to {_fmt(stats[feature]['max'])}",
+                flush=True,
+            )
     tmp = meta / "stats.json.tmp"
     tmp.write_text(json.dumps(stats, indent=4))
     tmp.replace(meta / "stats.json")
-    return sorted(pinned)
+    return sorted(kept)
+
+
+def _fmt(values: list[Any]) -> str:
+    """A stats vector, rounded for a log line."""
+    return "[" + ", ".join(f"{v:.3g}" for v in np.asarray(values, dtype=float).ravel()) + "]"
 
 
 def dagger(
