@@ -33,41 +33,49 @@ heldout:
     Random tracks and water conditions no training recipe contains: new track seeds, gentle and sharp
     curvature, murky green water, clear bright water, dim light, small and large gates. One fish,
     5 trials per condition, a new track per trial.
+  # Anchored (&name) so that the suites below reuse a condition with other seeds and trials.
   conditions:
-    - name: tracks_gentle
+    - &tracks_gentle
+      name: tracks_gentle
       task: "random:{seed},n_gates=10,curvature=0.04,height_noise=0.6"
       n_fish: 1
       trials: 5
       seed: 910000
-    - name: tracks_sharp
+    - &tracks_sharp
+      name: tracks_sharp
       task: "random:{seed},n_gates=12,spacing=7.0,curvature=0.09,height_noise=0.8,yaw_noise=0.3"
       n_fish: 1
       trials: 5
       seed: 920000
-    - name: murky_green
+    - &murky_green
+      name: murky_green
       task: "random:{seed},n_gates=10"
       n_fish: 1
       trials: 5
       seed: 930000
       water: {water_rgb_low: [0.15, 0.35, 0.05], water_rgb_high: [0.3, 0.5, 0.15], fog_end: [8.0, 12.0], light: [0.2, 0.35]}
-    - name: clear_bright
+    - &clear_bright
+      name: clear_bright
       task: "random:{seed},n_gates=10"
       n_fish: 1
       trials: 5
       seed: 940000
       water: {water_rgb_low: [0.1, 0.35, 0.45], water_rgb_high: [0.2, 0.5, 0.6], fog_end: [45.0, 60.0], light: [0.85, 1.0]}
-    - name: dim
+    - &dim
+      name: dim
       task: "random:{seed},n_gates=10"
       n_fish: 1
       trials: 5
       seed: 950000
       water: {fog_end: [14.0, 30.0], light: [0.1, 0.15]}
-    - name: small_gates
+    - &small_gates
+      name: small_gates
       task: "random:{seed},n_gates=10,gate_width=1.15,gate_height=0.85"
       n_fish: 1
       trials: 5
       seed: 960000
-    - name: large_gates
+    - &large_gates
+      name: large_gates
       task: "random:{seed},n_gates=10,gate_width=2.2,gate_height=1.6"
       n_fish: 1
       trials: 5
@@ -80,11 +88,7 @@ sharp:
     Sharp random tracks (12 gates 7 m apart, curvature 0.09 rad/m; 10 trials, one new track each) and
     the circle from its centre (3 laps, 3 trials with start jitter). One fish.
   conditions:
-    - name: tracks_sharp
-      task: "random:{seed},n_gates=12,spacing=7.0,curvature=0.09,height_noise=0.8,yaw_noise=0.3"
-      n_fish: 1
-      trials: 10
-      seed: 925000
+    - {<<: *tracks_sharp, trials: 10, seed: 925000}
     - {name: circle, task: circle, n_fish: 1, trials: 3, seed: 310, start_jitter: true}
 
 # Checkpoint selection: the held-out suite's conditions with seeds of their own, so that a candidate is
@@ -97,44 +101,13 @@ val:
     tracks, water and gates) with seeds in no recipe and in no other suite; 30 sharp tracks, 5 trials
     of each other condition. One fish, a new track per trial.
   conditions:
-    - name: tracks_gentle
-      task: "random:{seed},n_gates=10,curvature=0.04,height_noise=0.6"
-      n_fish: 1
-      trials: 5
-      seed: 911000
-    - name: tracks_sharp
-      task: "random:{seed},n_gates=12,spacing=7.0,curvature=0.09,height_noise=0.8,yaw_noise=0.3"
-      n_fish: 1
-      trials: 30
-      seed: 927000
-    - name: murky_green
-      task: "random:{seed},n_gates=10"
-      n_fish: 1
-      trials: 5
-      seed: 931000
-      water: {water_rgb_low: [0.15, 0.35, 0.05], water_rgb_high: [0.3, 0.5, 0.15], fog_end: [8.0, 12.0], light: [0.2, 0.35]}
-    - name: clear_bright
-      task: "random:{seed},n_gates=10"
-      n_fish: 1
-      trials: 5
-      seed: 941000
-      water: {water_rgb_low: [0.1, 0.35, 0.45], water_rgb_high: [0.2, 0.5, 0.6], fog_end: [45.0, 60.0], light: [0.85, 1.0]}
-    - name: dim
-      task: "random:{seed},n_gates=10"
-      n_fish: 1
-      trials: 5
-      seed: 951000
-      water: {fog_end: [14.0, 30.0], light: [0.1, 0.15]}
-    - name: small_gates
-      task: "random:{seed},n_gates=10,gate_width=1.15,gate_height=0.85"
-      n_fish: 1
-      trials: 5
-      seed: 961000
-    - name: large_gates
-      task: "random:{seed},n_gates=10,gate_width=2.2,gate_height=1.6"
-      n_fish: 1
-      trials: 5
-      seed: 971000
+    - {<<: *tracks_gentle, seed: 911000}
+    - {<<: *tracks_sharp, trials: 30, seed: 927000}
+    - {<<: *murky_green, seed: 931000}
+    - {<<: *clear_bright, seed: 941000}
+    - {<<: *dim, seed: 951000}
+    - {<<: *small_gates, seed: 961000}
+    - {<<: *large_gates, seed: 971000}
 
 smoke:
   description: A short straight track with 2 fish (2 trials) and a short random track (tests, quick checks).
