@@ -298,8 +298,11 @@ def test_gate_visibility_script_counts_the_labelled_frames(smoke_root):
     assert str(smoke_root) in row[1] and int(row[2].replace(",", "")) == labelled
     shares = [float(x) for x in re.findall(r"([\d.]+)%", out[-1])]
     assert len(shares) == 3 and shares[0] >= shares[1] >= shares[2] >= 0.0  # wider angles, fewer frames
-    expected = [float(f"{np.mean(azimuth > limit):.1%}"[:-1]) for limit in (30.0, 40.0, 60.0)]
-    assert shares == expected  # the printed shares are the labels' own, at the 80° camera's half angle
+    from fishbot.sim.scene import SceneConfig
+
+    half = SceneConfig.fpv_fovy / 2
+    expected = [float(f"{np.mean(azimuth > limit):.1%}"[:-1]) for limit in (30.0, half, 60.0)]
+    assert shares == expected  # the printed shares are the labels' own, at the camera's half angle
     bad = subprocess.run(
         [sys.executable, str(script), str(smoke_root / "meta")], capture_output=True, text=True
     )
