@@ -43,6 +43,15 @@ ENV_KEY_STATE = "agent_pos"
 ENV_KEY_GATE_POSE = "gate_pose"
 KEY_GATE_POSE_VALID = "observation.gate_pose_valid"
 """1.0 where ``observation.gate_pose`` is a real label, 0.0 on frames recorded without labels."""
+MIRROR: dict[str, tuple[tuple[int, float, float], ...]] = {
+    KEY_ACTION: ((1, -1.0, 0.0), (3, -1.0, 0.0)),
+    KEY_GATE_POSE: ((1, -1.0, 0.0), (3, -1.0, -np.pi)),
+}
+"""What mirroring the camera image left to right does to the targets, as ``(index, scale, offset)``
+in raw units: sway ``v`` and yaw rate ``r`` change sign; the gate's azimuth ``θ`` changes sign and its
+relative yaw maps ``φ_rel → −φ_rel − π`` (a squarely faced gate, −π/2, stays). Surge, heave and the polar
+angle are unchanged. The world is mirrored about the fish's x–z plane, so the expert's command for the
+mirrored scene is the mirrored command."""
 KEY_REWARD = "next.reward"
 KEY_DONE = "next.done"
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from lerobot.configs import FeatureType, PolicyFeature, PreTrainedConfig
+from lerobot.configs import FeatureType, NormalizationMode, PolicyFeature, PreTrainedConfig
 from lerobot.policies.factory import get_policy_class
 from safetensors.torch import load_file
 
@@ -216,7 +216,11 @@ def test_lerobot_train_baselines(smoke_root, tmp_path, lerobot, policy_type):
     assert json.loads(config.read_text())["type"] == policy_type
 
 
-@pytest.mark.parametrize("history", [(), ("--policy.history_steps=[2,1]",)], ids=["frame", "history"])
+@pytest.mark.parametrize(
+    "history",
+    [(), ("--policy.history_steps=[2,1]", "--policy.hflip_prob=0.5")],
+    ids=["frame", "history_mirrored"],
+)
 def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path, lerobot, history):
     out = tmp_path / "train"
     log = lerobot.train(
@@ -232,7 +236,9 @@ def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path, lerobot
     assert "recon_loss" in log and "gate_loss" in log and "action_loss" in log and "End of training" in log
     assert "Suite overall aggregated" in log  # the in-training env eval ran
     ckpt = out / "checkpoints" / "last" / "pretrained_model"
-    assert json.loads((ckpt / "config.json").read_text())["history_steps"] == ([2, 1] if history else [])
+    saved = json.loads((ckpt / "config.json").read_text())
+    assert saved["history_steps"] == ([2, 1] if history else [])
+    assert saved["hflip_prob"] == (0.5 if history else 0.0)  # lerobot-train handed the policy its stats
     for n_fish in (1, 3):
         eval_dir = tmp_path / f"eval{n_fish}"
         lerobot.run(
@@ -319,6 +325,62 @@ def test_new_dataset_stats_cannot_unsettle_a_frozen_encoder():
     assert not torch.equal(outs[0][schema.KEY_ACTION], outs[1][schema.KEY_ACTION])
 
 
+def test_mirroring_matches_mirrored_raw_data_through_lerobots_normaliser():
+    """``hflip_prob`` mirrors in normalised units; that must equal normalising the mirrored raw sample.
+    The ranges are asymmetric (as a real dataset's are), so a plain sign flip would fail here."""
+    from fishbot.policies.cmvae.processor_cmvae import make_cmvae_pre_post_processors
+
+    stats = {
+        schema.KEY_ACTION: {
+            "min": torch.tensor([-0.4, -0.3, -0.5, -0.9]),
+            "max": torch.tensor([1.5, 0.5, 0.4, 1.0]),
+        },
+        schema.KEY_GATE_POSE: {
+            "min": torch.tensor([0.0, -1.9, 0.2, -3.2]),
+            "max": torch.tensor([16.0, 2.0, 3.0, 0.4]),
+        },
+    }
+    base = build_policy(hflip_prob=1.0)
+    p = CMVAEPolicy(base.config, dataset_stats=stats)
+    pre = make_cmvae_pre_post_processors(p.config, stats)[0]
+    raw = {k: v for k, v in batch(4).items() if k != schema.KEY_GATE_POSE_VALID}
+    mirrored_raw = {
+        schema.KEY_IMAGE: raw[schema.KEY_IMAGE].flip(-1),
+        schema.KEY_ACTION: raw[schema.KEY_ACTION] * torch.tensor([1.0, -1, 1, -1]),
+        schema.KEY_GATE_POSE: raw[schema.KEY_GATE_POSE] * torch.tensor([1.0, -1, 1, -1])
+        - torch.tensor([0, 0, 0, torch.pi]),
+    }
+    got, want = p.mirror_batch(pre(dict(raw))), pre(mirrored_raw)
+    for key in mirrored_raw:
+        torch.testing.assert_close(got[key], want[key], rtol=0, atol=1e-5)
+    # Mirroring twice gives the sample back; a share of 0 leaves it alone; eval never mirrors.
+    p.config.hflip_prob = 1.0
+    twice = p.mirror_batch(p.mirror_batch(pre(dict(raw))))
+    torch.testing.assert_close(twice[schema.KEY_ACTION], pre(dict(raw))[schema.KEY_ACTION], rtol=0, atol=1e-5)
+    p.eval()
+    b = pre(dict(raw)) | {schema.KEY_GATE_POSE_VALID: torch.ones(4)}
+    p.config.hflip_prob = 0.0
+    off = p.forward(b)[1]
+    p.config.hflip_prob = 1.0
+    assert p.forward(b)[1] == off  # eval mode: forward is deterministic and unmirrored
+
+
+def test_mirroring_errors():
+    with pytest.raises(ValueError, match="hflip_prob must be in"):
+        CMVAEConfig(hflip_prob=1.5)
+    p = build_policy(hflip_prob=0.5)  # built without the dataset's stats
+    with pytest.raises(ValueError, match="built without them"):
+        p.forward(batch())
+    from fishbot.policies.common.policy import mirror_maps
+
+    cfg = build_policy().config
+    with pytest.raises(ValueError, match="needs min/max stats of 'action'"):
+        mirror_maps(cfg, {})
+    cfg.normalization_mapping = {**cfg.normalization_mapping, "ACTION": NormalizationMode.MEAN_STD}
+    with pytest.raises(ValueError, match="'action' is normalised with MEAN_STD"):
+        mirror_maps(cfg, {schema.KEY_ACTION: {"mean": torch.zeros(4), "std": torch.ones(4)}})
+
+
 def test_every_learned_type_has_its_artifact():
     artifacts = Path(__file__).parent / "artifacts"
     assert {p.stem for p in artifacts.glob("*.safetensors")} == set(TYPES)
@@ -343,7 +405,7 @@ def settable_fields(config_cls):
 )
 def test_a_config_holds_only_the_fields_its_type_uses(tmp_path, policy_type, fields):
     common = {"encoder_channels", "optimizer_lr", "normalization_mapping"}
-    common |= {"action_weight", "history_steps"} if "train_stage" in fields else set()
+    common |= {"action_weight", "history_steps", "hflip_prob"} if "train_stage" in fields else set()
     config_cls = PreTrainedConfig.get_choice_class(policy_type)
     assert settable_fields(config_cls) - BASE_FIELDS == common | fields
     build_policy(policy_type).config._save_pretrained(tmp_path)
@@ -384,9 +446,9 @@ def test_an_old_checkpoint_loads_strictly_and_acts_the_same(tmp_path, case):
     assert dropped == set(type(loaded.config).legacy_fields)
     assert all(getattr(loaded.config, name) is None for name in dropped)  # accepted, not kept
     loaded.config._save_pretrained(tmp_path)  # and not written again; fields added since get their defaults
-    added = {"history_steps"} & settable_fields(type(loaded.config))
+    added = {"history_steps", "hflip_prob"} & settable_fields(type(loaded.config))
     assert set(json.loads((tmp_path / "config.json").read_text())) == set(old_config) - dropped | added
-    assert all(not getattr(loaded.config, name) for name in added)  # the default: no memory
+    assert all(not getattr(loaded.config, name) for name in added)  # defaults: no memory, no mirroring
     image = {schema.KEY_IMAGE: reference_batch()[schema.KEY_IMAGE]}
     torch.testing.assert_close(loaded.select_action(image), new.select_action(image), rtol=0, atol=0)
     expected = load_file(LEGACY / "actions.safetensors")[case]

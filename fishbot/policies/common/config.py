@@ -136,9 +136,14 @@ class StagedPolicyConfig(ImagePolicyConfig):
     (e.g. ``[5,15]``: 0.5 s and 1.5 s ago at 10 Hz). ``()`` reads the current frame only. The past
     frames' representations are not trained through the head (no gradient), and before an episode's first
     step the first frame stands in for them, as LeRobot pads a training sample at an episode start."""
+    hflip_prob: float = 0.0
+    """Training only: the share of each batch mirrored left to right, the image together with its action
+    and gate-pose targets (``schema.MIRROR``), so that a gate at the image's left edge teaches the same
+    turn as one at its right. The targets are mirrored in normalised units through the dataset's stats,
+    which ``lerobot-train`` hands to the policy. 0 mirrors nothing; inference never mirrors."""
 
     def __post_init__(self) -> None:
-        """Raises: ValueError: an unknown ``train_stage``, or history steps that are not distinct and > 0."""
+        """Raises: ValueError: a bad ``train_stage``, ``history_steps`` or ``hflip_prob``."""
         super().__post_init__()
         if self.train_stage not in TRAIN_STAGES:
             raise ValueError(f"policy.train_stage must be one of {TRAIN_STAGES}, got {self.train_stage!r}")
@@ -149,6 +154,8 @@ class StagedPolicyConfig(ImagePolicyConfig):
                 f"got {steps!r}"
             )
         self.history_steps = tuple(sorted(steps, reverse=True))
+        if not 0.0 <= self.hflip_prob <= 1.0:
+            raise ValueError(f"policy.hflip_prob must be in [0, 1], got {self.hflip_prob!r}")
 
     @property
     def observation_delta_indices(self) -> list[int] | None:

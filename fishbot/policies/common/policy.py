@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import torch
 import torch.nn.functional as F
+from lerobot.configs import NormalizationMode
 from lerobot.policies.pretrained import PreTrainedPolicy
 from torch import Tensor, nn
 
@@ -95,6 +96,8 @@ class StagedPolicy(ImagePolicy):
     def __init__(self, config: StagedPolicyConfig, **kwargs: Any) -> None:
         super().__init__(config, **kwargs)
         self._history: list[Tensor] = []
+        stats = kwargs.get("dataset_stats")
+        self._mirror = mirror_maps(config, stats) if config.hflip_prob > 0 and stats is not None else None
 
     def reset(self) -> None:
         """Forget the past frames' representations (``history_steps``): call it before each episode."""
@@ -167,6 +170,8 @@ class StagedPolicy(ImagePolicy):
             The weighted sum of the stage's terms, and each term's value for the training log.
         """
         cfg = self.config
+        if self.training and cfg.hflip_prob > 0:
+            batch = self.mirror_batch(batch)
         past_features = None
         if cfg.history_steps:
             batch, past_images = split_history(batch, len(cfg.history_steps))
@@ -193,6 +198,81 @@ class StagedPolicy(ImagePolicy):
         for weight, value in terms.values():
             loss = loss + weight * value
         return loss, {name: value.item() for name, (_, value) in terms.items()}
+
+    def mirror_batch(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
+        """A copy of ``batch`` with a ``hflip_prob`` share of its samples mirrored left to right.
+
+        Args:
+            batch: a preprocessed training batch (normalised targets).
+
+        Returns:
+            The batch; each chosen sample has its image (all its frames) flipped and its action and
+            gate-pose targets mirrored (``schema.MIRROR``).
+
+        Raises:
+            ValueError: the policy was built without the dataset's stats, so it cannot mirror targets.
+        """
+        if self._mirror is None:
+            raise ValueError(
+                "policy.hflip_prob > 0 mirrors the targets through the dataset's stats, and this policy "
+                "was built without them; train it with lerobot-train (which passes them) or set "
+                "policy.hflip_prob=0"
+            )
+        image = batch[schema.KEY_IMAGE]
+        flip = torch.rand(image.shape[0], device=image.device) < self.config.hflip_prob
+        out = dict(batch)
+        out[schema.KEY_IMAGE] = torch.where(flip.view(-1, *[1] * (image.ndim - 1)), image.flip(-1), image)
+        for key, (scale, offset) in self._mirror.items():
+            if key in batch:
+                x = batch[key]
+                mirrored = x * scale.to(x) + offset.to(x)
+                out[key] = torch.where(flip.view(-1, *[1] * (x.ndim - 1)), mirrored, x)
+        return out
+
+
+def mirror_maps(
+    config: StagedPolicyConfig, stats: dict[str, dict[str, Any]]
+) -> dict[str, tuple[Tensor, Tensor]]:
+    """Per mirrored target, the ``(scale, offset)`` that mirrors it in the normalised units the policy sees.
+
+    ``schema.MIRROR`` gives the map in raw units, ``x' = s·x + c``. Under MIN_MAX,
+    ``n = 2 (x − lo) / (hi − lo) − 1``, so ``n' = s·n + (s − 1) + 2 (c + (s − 1) lo) / (hi − lo)``; under
+    IDENTITY the raw map applies as is.
+
+    Args:
+        config: the policy's config (its features and normalisation modes).
+        stats: the dataset's stats (``lerobot-train`` passes ``dataset_meta.stats``).
+
+    Returns:
+        The maps of the targets this policy has.
+
+    Raises:
+        ValueError: a target without min/max stats, or normalised in a mode other than MIN_MAX or IDENTITY.
+    """
+    features = {**config.input_features, **config.output_features}
+    maps = {}
+    for key, components in schema.MIRROR.items():
+        if key not in features:
+            continue
+        dim = int(features[key].shape[0])
+        scale, offset = np.ones(dim), np.zeros(dim)
+        for i, s, c in components:
+            scale[i], offset[i] = s, c
+        mode = config.normalization_mapping.get(features[key].type.value, NormalizationMode.IDENTITY)
+        if mode is NormalizationMode.MIN_MAX:
+            if key not in stats or not {"min", "max"} <= set(stats[key]):
+                raise ValueError(f"policy.hflip_prob needs min/max stats of '{key}'; the dataset has none")
+            lo = np.asarray(stats[key]["min"], dtype=np.float64).reshape(dim)
+            hi = np.asarray(stats[key]["max"], dtype=np.float64).reshape(dim)
+            denom = np.where(hi == lo, 1e-8, hi - lo)  # as LeRobot's normaliser
+            offset = (scale - 1) + 2 * (offset + (scale - 1) * lo) / denom
+        elif mode is not NormalizationMode.IDENTITY:
+            raise ValueError(
+                f"policy.hflip_prob mirrors MIN_MAX or IDENTITY targets; '{key}' is normalised with "
+                f"{mode.value}"
+            )
+        maps[key] = (torch.tensor(scale, dtype=torch.float32), torch.tensor(offset, dtype=torch.float32))
+    return maps
 
 
 class VAEPolicy(StagedPolicy):
