@@ -3,8 +3,8 @@
 For every entry of ``policies/registry.yaml`` it writes:
 
 * ``scores``: from every ``docs/results/*/results.json`` whose strategies include this checkpoint
-  (matched by the sha256 of its config and weights, the benchmark's fingerprint); one per suite and
-  motion mode, the first folder in name order winning;
+  (matched by the sha256 of its config and weights, the benchmark's fingerprint) and whose trials are
+  its suite's as defined now; one per suite and motion mode, the first folder in name order winning;
 * ``dataset.recipe_sha256``: the sha256 of the shipped recipe file;
 * ``reference_actions``: its actions on ``policies/reference_frames.png`` (through its processors);
 * ``finetuning.suites``: from the ``results`` file that ``scripts/finetune_experiment.py`` wrote;
@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from fishbot.benchmark.suites import suites
 from fishbot.policies.checkpoint import checkpoint_fingerprint
 from fishbot.recipes import recipe_path
 from fishbot.zoo.cards import model_card, zoo_index
@@ -87,13 +88,30 @@ def make_reference_frames(root: Path, out: Path) -> None:
     cv2.imwrite(str(out), np.concatenate(frames, axis=1))
 
 
+def on_current_suite(results: dict[str, Any]) -> bool:
+    """Whether a report's trials are those of its suite as defined now (a suite can grow, e.g. ``val``)."""
+    suite = suites().get(results["suite"])
+    if suite is None:
+        return False
+    want = {(c.name, c.trial_seed(k)) for c in suite.conditions for k in range(c.trials)}
+    by_strategy: dict[str, set[tuple[str, int]]] = {}
+    for t in results["trials"]:
+        by_strategy.setdefault(t["strategy"], set()).add((t["condition"], t["seed"]))
+    return all(got == want for got in by_strategy.values())
+
+
 def scores_for(fingerprint: str, results_dir: Path) -> list[dict[str, Any]]:
-    """The benchmark results of the checkpoint with ``fingerprint``, one per (suite, motion mode)."""
+    """The benchmark results of the checkpoint with ``fingerprint``, one per (suite, motion mode).
+
+    A report made on an earlier definition of its suite (other conditions or trials) is skipped.
+    """
     out: dict[tuple[str, str], dict[str, Any]] = {}
     for path in sorted(results_dir.glob("*/results.json")):
         results = json.loads(path.read_text())
         if not isinstance(results, dict) or "strategies" not in results:
             continue  # another report's JSON (data budget, latent)
+        if not on_current_suite(results):
+            continue
         for s in results["strategies"]:
             key = (results["suite"], results["motion_mode"])
             if s["fingerprint"] != fingerprint or key in out:

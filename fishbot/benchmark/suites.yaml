@@ -98,15 +98,15 @@ sharp:
 val:
   description: >-
     Validation twin of the held-out suite, for checkpoint selection: its seven conditions (same
-    tracks, water and gates) with seeds in no recipe and in no other suite; 30 sharp tracks, 5 trials
-    of each other condition. One fish, a new track per trial.
+    tracks, water and gates) with seeds in no recipe and in no other suite; 30 sharp tracks, 30
+    small-gate tracks, 5 trials of each other condition. One fish, a new track per trial.
   conditions:
     - {<<: *tracks_gentle, seed: 911000}
     - {<<: *tracks_sharp, trials: 30, seed: 927000}
     - {<<: *murky_green, seed: 931000}
     - {<<: *clear_bright, seed: 941000}
     - {<<: *dim, seed: 951000}
-    - {<<: *small_gates, seed: 961000}
+    - {<<: *small_gates, trials: 30, seed: 961000}
     - {<<: *large_gates, seed: 971000}
 
 smoke:

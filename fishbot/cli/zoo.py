@@ -5,9 +5,9 @@ Examples::
     fishbot-zoo list
     fishbot-zoo show cmvae                 # the newest version; cmvae@0.1.0 for another
     fishbot-zoo verify                     # every entry: hashes, strict load, reference actions, smoke flight
-    lerobot-eval --policy.path=$(fishbot-zoo path cmvae@0.3.0) --env.type=fishbot ...
-    fishbot-zoo pull cmvae@0.3.0           # outside a clone: download into the cache, verified
-    fishbot-zoo push cmvae@0.3.0           # maintainers: one Hub repo per name, a tag per version
+    lerobot-eval --policy.path=$(fishbot-zoo path cmvae@0.4.0) --env.type=fishbot ...
+    fishbot-zoo pull cmvae@0.4.0           # outside a clone: download into the cache, verified
+    fishbot-zoo push cmvae@0.4.0           # maintainers: one Hub repo per name, a tag per version
 
 Any request that cannot be served prints one sentence on stderr and exits with status 2; ``verify``
 exits with 1 when an entry fails its checks.

@@ -277,3 +277,34 @@ def test_paper_trials_jitter_the_start_in_the_default_look():
         np.testing.assert_array_equal(model.mat_rgba, look.mat_rgba)
     assert not np.allclose(starts[0], starts[1]), "the trials of the paper suite must differ"
     np.testing.assert_array_equal(starts[0], starts[2])
+
+
+def test_trace_trial_prints_both_commands_and_writes_the_fpv_strip(toy_checkpoint, tmp_path):
+    script = Path(__file__).parents[2] / "scripts" / "trace_trial.py"
+    png = tmp_path / "trace.png"
+    args = [sys.executable, str(script), "--suite=smoke", "--condition=short_random", "--trial=0"]
+    proc = subprocess.run(
+        [*args, f"--policy_path={toy_checkpoint}", f"--png={png}", "--every=1"],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert f"{toy_checkpoint}: " in proc.stdout and "gates passed" in proc.stdout
+    rows = [line.split("|") for line in proc.stdout.splitlines() if line.count("|") == 2 and "deg" in line]
+    assert len(rows) >= 5
+    expert = np.array([[float(x) for x in r[2].split()] for r in rows])  # u, w, r of the expert
+    assert (np.abs(expert[:, 2]) <= 1.0).all() and (expert[:, 0] > 0).all()  # within bounds, swimming on
+    import cv2
+
+    strip = cv2.imread(str(png))
+    assert strip.shape == (256, 256 * 6, 3) and strip.std() > 0  # one checkpoint's row of real frames
+    bad = subprocess.run(
+        [*args[:3], "--condition=nope", "--trial=0", f"--policy_path={toy_checkpoint}"],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=600,
+    )
+    assert bad.returncode != 0 and "has no condition 'nope'" in bad.stderr
