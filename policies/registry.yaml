@@ -906,7 +906,7 @@ entries:
     full_track_successes: 84
     fish: 85
     collisions: 0
-    source: docs/results/val2-hairpin-mirror/results.json
+    source: docs/results/val-kinematic-0.4.0/results.json
     conditions:
       clear_bright:
         gates_passed: 50
