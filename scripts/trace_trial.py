@@ -6,9 +6,10 @@
 Each checkpoint flies the trial's track alone (one fish, as the suite builds it) while the privileged
 expert runs beside it without acting, so every step shows what the expert would command in the state
 the policy reached. Printed per checkpoint, around the step where it passed its last gate (or where
-``--gate`` K became its target): the next
-gate's distance and bearing in the fish's heading frame (positive: to the left; the camera sees
-±``fpv_fovy / 2``), then the commanded surge, heave and yaw rate of the policy and of the expert. The
+``--gate`` K became its target): the next gate's distance and bearing as the env's gate-pose label
+gives them (body frame, positive bearing to the left; the camera sees ±``fpv_fovy / 2``) in the
+observation the policy answered, then the commanded surge, heave and yaw rate of the policy and of
+the expert. The
 PNG holds one row of FPV frames per checkpoint (the same steps relative to that passage), 4× enlarged.
 
 A benchmark steps a condition's trials in lockstep batches, so its numbers can differ from a lone run
@@ -23,10 +24,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from fishbot import schema
 from fishbot.benchmark.runner import TrialRunner
 from fishbot.benchmark.suites import get_suite
 from fishbot.envs.configs import FishbotEnv
-from fishbot.geometry import gate_pose_label
 from fishbot.rollout import ExpertActor, MixedActor, PolicyActor, rollout
 from fishbot.sim.scene import SceneConfig
 
@@ -45,7 +46,7 @@ def trace(suite: str, condition: str, trial: int, path: str) -> dict[str, np.nda
         raise SystemExit(f"suite {suite!r} has no condition {condition!r}; it has {sorted(conditions)}")
     cond = conditions[condition]
     runner = TrialRunner(motion_mode="kinematic", fpv_width=64, fpv_height=64, device="cpu", time_env=False)
-    env = runner.env(cond, trial, pixels=True)
+    env = runner.env(cond, trial, pixels=True, gate_pose=True)
     policy = PolicyActor.from_pretrained(path, FishbotEnv(fpv_width=64, fpv_height=64), device="cpu")
     actor = MixedActor(ExpertActor.for_env(env), policy, beta=1.0)
     episode = rollout(
@@ -56,23 +57,17 @@ def trace(suite: str, condition: str, trial: int, path: str) -> dict[str, np.nda
         keep=("observations", "infos"),
     )
     assert episode.observations is not None and episode.infos is not None and episode.labels is not None
-    track = env.school.track
-    target = np.array([i["target_gate"][0] for i in episode.infos[1:]])
-    pose = np.array([i["fish_pose"][0] for i in episode.infos[1:]])
-    gate = track.sequence[np.minimum(target, len(track.sequence) - 1)]
-    yaw = pose[:, 5]
-    c, s = np.cos(yaw), np.sin(yaw)
-    heading = np.zeros((len(yaw), 3, 3))
-    heading[:, 0, 0], heading[:, 0, 1], heading[:, 1, 0], heading[:, 1, 1], heading[:, 2, 2] = c, -s, s, c, 1
-    label = gate_pose_label(pose[:, :3], heading, yaw, track.gate_pos[gate], track.gate_yaw[gate])
     env.close()
+    # Step k's command answers observation k (the reset's is the first), so both are shown together.
+    seen = episode.observations[:-1]
+    label = np.stack([o[schema.ENV_KEY_GATE_POSE][0] for o in seen])
     return {
-        "target": target,
+        "target": np.array([i["target_gate"][0] for i in episode.infos[:-1]]),
         "range": label[:, 0],
         "bearing": np.degrees(label[:, 1]),
         "policy": episode.actions[:, 0],
         "expert": episode.labels[:, 0],
-        "fpv": np.stack([o["pixels"]["fpv"][0] for o in episode.observations[1:]]),
+        "fpv": np.stack([o[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA][0] for o in seen]),
         "passed": np.array(int(episode.final_info["gates_passed"][0])),
     }
 

@@ -287,13 +287,16 @@ class TrialRunner:
         self.time_env = time_env
         self._actors: dict[str, Actor] = {}
 
-    def env(self, condition: Condition, trial: int, *, pixels: bool) -> FishSchoolVectorEnv:
+    def env(
+        self, condition: Condition, trial: int, *, pixels: bool, gate_pose: bool = False
+    ) -> FishSchoolVectorEnv:
         """The env of one trial.
 
         Args:
             condition: the condition.
             trial: the trial number.
             pixels: render the FPV images (vision policies, videos).
+            gate_pose: also observe the gate-pose label (diagnostics; no policy reads it).
 
         Returns:
             The school env.
@@ -304,6 +307,7 @@ class TrialRunner:
             fpv_width=self.fpv_width,
             fpv_height=self.fpv_height,
             observe_fpv=pixels,
+            observe_gate_pose=gate_pose,
         )
 
     def actor(self, strategy: Strategy, env: FishSchoolVectorEnv) -> Actor:

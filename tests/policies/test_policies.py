@@ -353,10 +353,11 @@ def test_mirroring_matches_mirrored_raw_data_through_lerobots_normaliser():
     got, want = p.mirror_batch(pre(dict(raw))), pre(mirrored_raw)
     for key in mirrored_raw:
         torch.testing.assert_close(got[key], want[key], rtol=0, atol=1e-5)
-    # Mirroring twice gives the sample back; a share of 0 leaves it alone; eval never mirrors.
-    p.config.hflip_prob = 1.0
-    twice = p.mirror_batch(p.mirror_batch(pre(dict(raw))))
-    torch.testing.assert_close(twice[schema.KEY_ACTION], pre(dict(raw))[schema.KEY_ACTION], rtol=0, atol=1e-5)
+    # Mirroring twice gives the sample back; in eval mode forward never mirrors.
+    twice, once = p.mirror_batch(p.mirror_batch(pre(dict(raw)))), pre(dict(raw))
+    torch.testing.assert_close(twice[schema.KEY_ACTION], once[schema.KEY_ACTION], rtol=0, atol=1e-5)
+    for key in mirrored_raw:
+        torch.testing.assert_close(twice[key], once[key], rtol=0, atol=1e-5)
     p.eval()
     b = pre(dict(raw)) | {schema.KEY_GATE_POSE_VALID: torch.ones(4)}
     p.config.hflip_prob = 0.0
