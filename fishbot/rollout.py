@@ -191,6 +191,10 @@ class PolicyActor:
     ) -> PolicyActor:
         """Load a checkpoint folder (``.../pretrained_model``) the way ``lerobot-eval`` loads it.
 
+        Before anything loads, the folder is checked (:func:`fishbot.policies.checkpoint.check_checkpoint`):
+        a zoo entry's folder, however its path is spelled, must match the registry's hashes, and every
+        weight must be readable and finite.
+
         Args:
             path: the checkpoint folder (``config.json``, weights, processor files).
             env_cfg: the env config the policy runs in (features, env processors); default:
@@ -199,11 +203,18 @@ class PolicyActor:
 
         Returns:
             The actor.
+
+        Raises:
+            ValueError: the folder is refused, in one sentence (a changed zoo entry, an incomplete
+                folder, truncated or non-finite weights).
         """
         from lerobot.configs import PreTrainedConfig
         from lerobot.envs.factory import make_env_pre_post_processors
         from lerobot.policies import make_policy, make_pre_post_processors
 
+        from fishbot.policies.checkpoint import check_checkpoint
+
+        check_checkpoint(path)  # a corrupt zoo folder or NaN weights never reach make_policy
         if env_cfg is None:
             from fishbot.envs.configs import FishbotEnv
 

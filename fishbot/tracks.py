@@ -42,7 +42,9 @@ class GateSize:
         """Raise ValueError on non-positive sizes."""
         for name in ("width", "height", "bar"):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if isinstance(value, bool) or not (
+                isinstance(value, int | float) and math.isfinite(value) and value > 0
+            ):
                 raise ValueError(f"gate {name} must be a positive number of metres (> 0), got {value!r}")
 
 
@@ -84,10 +86,22 @@ class TrackSpec:
     """Free labels, e.g. ``("paper",)`` or ``("held_out",)``."""
 
     def validate(self) -> None:
-        """Raise ValueError naming the parameter and its allowed range."""
+        """Raise ValueError naming the parameter and its allowed range (or type)."""
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"track name must be a non-empty string, got {self.name!r}")
         if self.kind not in TRACK_KINDS:
             raise ValueError(f"track kind must be one of {TRACK_KINDS}, got {self.kind!r}")
-        if not isinstance(self.n_gates, int | np.integer) or self.n_gates < 1:
+        for name in ("n_gates", "laps", "seed"):
+            if not _is_int(getattr(self, name)):
+                raise ValueError(f"{name} must be an integer, got {getattr(self, name)!r}")
+        for name in _FLOAT_FIELDS:
+            if not _is_number(getattr(self, name)):
+                raise ValueError(f"{name} must be a number, got {getattr(self, name)!r}")
+        if not isinstance(self.gate, GateSize):
+            raise ValueError(f"gate must be a GateSize (width, height, bar), got {self.gate!r}")
+        if not isinstance(self.tags, tuple) or not all(isinstance(t, str) for t in self.tags):
+            raise ValueError(f"tags must be a list of strings, got {self.tags!r}")
+        if self.n_gates < 1:
             raise ValueError(f"n_gates must be an integer >= 1, got {self.n_gates!r}")
         if self.laps < 1:
             raise ValueError(f"laps must be >= 1, got {self.laps!r}")
@@ -122,6 +136,24 @@ class TrackSpec:
 
 
 TRACK_KINDS = ("straight", "s_curve", "circle", "random")
+_FLOAT_FIELDS = (
+    "length",
+    "amplitude",
+    "radius",
+    "curvature",
+    "height_noise",
+    "yaw_noise",
+    "first_gate_distance",
+)
+
+
+def _is_int(value: object) -> bool:
+    # bool is an int subclass, but `"laps": true` in a track file is a mistake, not 1 lap.
+    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
+
+
+def _is_number(value: object) -> bool:
+    return _is_int(value) or isinstance(value, float | np.floating)
 
 
 @dataclass(frozen=True)
@@ -357,12 +389,21 @@ def track_spec_from_file(path: str | Path) -> TrackSpec:
     unknown = sorted(set(data) - known)
     if unknown:
         raise ValueError(f"track file {path}: unknown fields {unknown}; TrackSpec has {sorted(known)}")
+    gate_fields = data.pop("gate", {})
+    tags = data.get("tags", [])
+    if not isinstance(gate_fields, dict):
+        raise ValueError(f"track file {path}: gate must be an object of GateSize fields, got {gate_fields!r}")
+    if not isinstance(tags, list):
+        raise ValueError(f"track file {path}: tags must be a list of strings, got {tags!r}")
     try:
-        gate = GateSize(**data.pop("gate", {}))
-        spec = TrackSpec(**{"name": path.stem, **data, "gate": gate, "tags": tuple(data.get("tags", ()))})
+        gate = GateSize(**gate_fields)
+        spec = TrackSpec(**{"name": path.stem, **data, "gate": gate, "tags": tuple(tags)})
     except TypeError as e:
         raise ValueError(f"track file {path}: {e}") from None
-    spec.validate()
+    try:
+        spec.validate()
+    except ValueError as e:
+        raise ValueError(f"track file {path}: {e}; fix that field") from None
     return spec
 
 

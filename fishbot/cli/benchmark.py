@@ -19,7 +19,6 @@ import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import draccus
 import numpy as np
 
 from fishbot.benchmark import report
@@ -37,6 +36,7 @@ from fishbot.benchmark.runner import (
     trial_scene,
 )
 from fishbot.benchmark.suites import Suite, get_suite
+from fishbot.cli.common import check_output_dir, check_positive, parse_config, run_main
 from fishbot.envs.school import MOTION_MODES
 
 
@@ -132,10 +132,19 @@ def plan(cfg: BenchmarkConfig) -> Plan:
     if cfg.motion_mode not in MOTION_MODES:
         raise ValueError(f"--motion_mode must be one of {MOTION_MODES}, got {cfg.motion_mode!r}")
     shard = parse_shard(cfg.shard)
-    if cfg.batch_trials < 1:
-        raise ValueError(f"--batch_trials must be >= 1, got {cfg.batch_trials}")
+    for flag, value in (
+        ("--batch_trials", cfg.batch_trials),
+        ("--fpv_width", cfg.fpv_width),
+        ("--fpv_height", cfg.fpv_height),
+        ("--torch_threads", cfg.torch_threads),
+    ):
+        check_positive(flag, value)
+    output_dir = cfg.resolved_output_dir()
+    check_output_dir(output_dir)
+    if cfg.report_only and not (output_dir / "trials").is_dir():
+        raise ValueError(f"--report_only: {output_dir} holds no trials/ yet; run the benchmark first")
     strategies = make_strategies(cfg.policy_paths, cfg.labels, cfg.expert, cfg.fpv_width, cfg.fpv_height)
-    return Plan(cfg, suite, strategies, shard, cfg.resolved_output_dir())
+    return Plan(cfg, suite, strategies, shard, output_dir)
 
 
 def collect(p: Plan) -> tuple[list[dict], int]:
@@ -236,11 +245,11 @@ def main(argv: list[str] | None = None) -> None:
         argv: command-line arguments (default: ``sys.argv[1:]``).
     """
     args = gather_policy_paths(sys.argv[1:] if argv is None else argv)
-    cfg = draccus.parse(BenchmarkConfig, args=args)
-    try:
-        run(cfg)
-    except ValueError as e:
-        sys.exit(f"fishbot-benchmark: {e}")
+
+    def body() -> None:
+        run(parse_config(BenchmarkConfig, args))
+
+    sys.exit(run_main("fishbot-benchmark", body))
 
 
 if __name__ == "__main__":

@@ -18,13 +18,13 @@ Examples::
 from __future__ import annotations
 
 import json
+import sys
 import time
 from contextlib import closing, nullcontext
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import draccus
 import numpy as np
 from tqdm import tqdm
 
@@ -33,6 +33,7 @@ from fishbot.benchmark.report import PAPER_TABLE1, metrics, table_header, table_
 from fishbot.benchmark.runner import DISPLAY_NAMES, EXPERT
 from fishbot.benchmark.suites import get_suite
 from fishbot.benchmark.trial import EpisodeRecorder, FishResult, fish_results
+from fishbot.cli.common import check_output_dir, check_positive, parse_config, run_main
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.policies.checkpoint import checkpoint_kind
 from fishbot.rollout import Actor, ExpertActor, Step, rollout
@@ -91,7 +92,8 @@ def resolve_pilot(policy: str) -> Pilot:
 
     if policy == EXPERT:
         return Pilot(None, DISPLAY_NAMES[EXPERT], DISPLAY_NAMES[EXPERT])
-    if (Path(policy) / "config.json").is_file():
+    if Path(policy).exists() or "/" in policy or policy.startswith("."):
+        # A path, not a zoo name: say what is wrong with the folder, not "no zoo entry named ...".
         kind, _ = checkpoint_kind(Path(policy))
         strategy = DISPLAY_NAMES.get(kind, kind)
         return Pilot(Path(policy), strategy, f"{strategy} ({policy})")
@@ -133,13 +135,33 @@ def table(pilot: Pilot, fish: list[FishResult], task: str, n_fish: int) -> list[
     return [*table_header(condition=False, paper=paper_protocol), row]
 
 
+def validate(cfg: DemoConfig) -> None:
+    """Refuse a bad flag with one sentence before anything is built or written.
+
+    Raises:
+        ValueError: the flag, what was wrong, and the allowed values.
+    """
+    from fishbot.envs.school import MOTION_MODES
+    from fishbot.tracks import get_track_spec
+
+    if cfg.view not in VIEWS:
+        raise ValueError(f"--view must be one of {VIEWS}, got {cfg.view!r}")
+    if cfg.motion_mode not in MOTION_MODES:
+        raise ValueError(f"--motion_mode must be one of {MOTION_MODES}, got {cfg.motion_mode!r}")
+    check_positive("--n_fish", cfg.n_fish)
+    if cfg.max_steps is not None:
+        check_positive("--max_steps", cfg.max_steps)
+    if cfg.fps is not None:
+        check_positive("--fps", cfg.fps)
+    get_track_spec(cfg.task)
+    check_output_dir(Path(cfg.output_dir))
+
+
 def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     """Run one episode of the school as configured; write the outputs; return the summary dict."""
-    if cfg.view not in VIEWS:
-        raise ValueError(f"view must be one of {VIEWS}, got {cfg.view!r}")
+    validate(cfg)
     pilot = resolve_pilot(cfg.policy)  # a bad --policy fails here, before anything is written
     out_dir = Path(cfg.output_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     env = FishSchoolVectorEnv(
         n_fish=cfg.n_fish,
         task=cfg.task,
@@ -148,7 +170,8 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
         observe_fpv=cfg.video or pilot.folder is not None,  # the expert needs no pixels, a policy does
     )
     with closing(env):
-        actor = make_actor(pilot, env)
+        actor = make_actor(pilot, env)  # weights that do not load fail here, still before any output
+        out_dir.mkdir(parents=True, exist_ok=True)
         s = env.school
         n = env.num_envs
         fps = cfg.fps or int(env.metadata["render_fps"])
@@ -238,14 +261,19 @@ def format_summary(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
-    """Console entry point ``fishbot-demo``."""
-    cfg = draccus.parse(DemoConfig)
-    try:
-        summary = run_demo(cfg)
-    except ValueError as e:  # a bad --policy, --view or track: one sentence, nothing written
-        raise SystemExit(f"fishbot-demo: {e}") from None
-    print(format_summary(summary))
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point ``fishbot-demo``.
+
+    Args:
+        argv: command-line arguments (default: ``sys.argv[1:]``).
+    """
+
+    def body() -> None:
+        args = sys.argv[1:] if argv is None else argv
+        summary = run_demo(parse_config(DemoConfig, args))  # bad input: one sentence, no output
+        print(format_summary(summary))
+
+    sys.exit(run_main("fishbot-demo", body))
 
 
 if __name__ == "__main__":

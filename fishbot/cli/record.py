@@ -12,8 +12,7 @@ from __future__ import annotations
 
 import sys
 
-import draccus
-
+from fishbot.cli.common import USAGE_EXIT, one_line, parse_config
 from fishbot.logs import quiet_third_party_logs
 from fishbot.recipes import recipe_path
 from fishbot.recording.configuration import RecordConfig
@@ -32,7 +31,7 @@ def parse_args(argv: list[str]) -> RecordConfig:
             args.append(a)
     if recipe:
         args = [f"--config_path={recipe_path(recipe)}", *args]
-    return draccus.parse(RecordConfig, args=args)
+    return parse_config(RecordConfig, args)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,9 +43,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         config = parse_args(sys.argv[1:] if argv is None else argv)
         result = record(config)
-    except ValueError as e:
-        print(f"fishbot-record: error: {e}", file=sys.stderr)
-        return 2
+    except ValueError as e:  # bad input (flags, recipe, root): one sentence, nothing written
+        print(f"fishbot-record: error: {one_line(e)}", file=sys.stderr)
+        return USAGE_EXIT
     except RecordingInterrupted as e:
         r = e.result
         print(

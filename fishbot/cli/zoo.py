@@ -18,8 +18,10 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 from fishbot.benchmark.report import ci_text, pct
+from fishbot.cli.common import fail, run_main
 from fishbot.zoo.registry import Registry, ZooEntry, ZooError
 
 
@@ -80,7 +82,7 @@ def cmd_verify(registry: Registry, a: argparse.Namespace) -> int:
         try:
             where = registry.require_local(e, a.cache_dir, check=False)  # verify_entry checks the hashes
             v = verify_entry(e, where, registry.zoo_dir, smoke=not a.no_smoke)
-        except ZooError as err:
+        except ValueError as err:  # ZooError, or a checkpoint the loader refuses: this entry fails
             failed += 1
             print(f"FAIL {e.ref}: {err}")
             continue
@@ -117,9 +119,17 @@ def cmd_push(registry: Registry, a: argparse.Namespace) -> int:
     return 0
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is the one line ``fishbot-zoo: error: ...`` (exit 2), as elsewhere."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print the one-line error and exit with status 2."""
+        fail("fishbot-zoo", f"{message} (fishbot-zoo --help lists the commands)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``fishbot-zoo`` argument parser."""
-    p = argparse.ArgumentParser(
+    p = _OneLineParser(
         prog="fishbot-zoo", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     p.add_argument(
@@ -153,13 +163,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> None:
     """Console entry point ``fishbot-zoo``."""
     a = build_parser().parse_args(argv)
-    try:
-        registry = Registry.load(a.zoo_dir)
-        code = a.fn(registry, a)
-    except ZooError as e:
-        print(f"fishbot-zoo: {e}", file=sys.stderr)
-        sys.exit(2)
-    sys.exit(code)
+
+    def body() -> int:
+        return a.fn(Registry.load(a.zoo_dir), a)
+
+    sys.exit(run_main("fishbot-zoo", body))
 
 
 if __name__ == "__main__":

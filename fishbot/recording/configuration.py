@@ -104,7 +104,9 @@ class RecordConfig:
     """Parallel worker processes, each writing finished scenes as small datasets that are merged with
     LeRobot's ``aggregate_datasets``."""
     resume: bool = False
-    """Continue an interrupted (or shorter) recording in ``root``: finished scenes are kept."""
+    """Continue an interrupted (or shorter) recording in ``root``: finished scenes are kept. ``root`` and
+    ``<root>.parts`` must hold this recipe's own recording (same recipe and seed, scenes of this plan);
+    anything else is refused and left as it is."""
     keep_parts: bool = True
     """Keep the per-scene datasets next to ``root`` (``<root>.parts``) so the recording can be resumed
     or extended later."""

@@ -11,18 +11,33 @@ Layout on disk, for ``root = outputs/datasets/fishbot/x``:
   randomisation values, label flag and expert version) and a dataset card ``README.md``.
 
 Workers (``--workers``, default 2: both cores) each record whole scenes; the merged result does not
-depend on the number of workers.
+depend on the number of workers, and every file of it is byte-identical between two runs of a recipe.
+
+Nothing lost: the recorder only deletes or replaces what it wrote itself. ``<root>.parts/recording.json``
+names the recipe and plan the parts belong to; ``--resume`` first proves that ``<root>`` and
+``<root>.parts`` hold this recipe's own recording (or nothing) and otherwise refuses with one sentence,
+touching nothing. A lock (``<root>.lock``, ``flock``) keeps a second recorder out of a root in use, and
+the workers die with the recorder, so a killed recording stops writing at once.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import dataclasses
+import fcntl
+import hashlib
 import json
 import logging
 import multiprocessing as mp
+import os
+import re
 import shutil
+import signal
+import sys
 import threading
 import time
+from collections.abc import Iterator
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -43,11 +58,89 @@ from fishbot.rollout import Actor, ExpertActor, MixedActor, PolicyActor, Step, r
 
 logger = logging.getLogger(__name__)
 SCENE_META = "scene.json"
+RECORDING_META = "recording.json"
+"""In ``<root>.parts``: the recipe identity and the plan's scene hashes the parts were recorded for."""
+MERGING = "merging.tmp"
+"""In ``<root>.parts``: where the merge stages the dataset before it replaces ``<root>``."""
+REPLACED = "replaced.tmp"
+"""In ``<root>.parts``: the previous ``<root>`` while the merged one takes its place."""
+_PART_ENTRY = re.compile(rf"scene-\d{{5}}(\.tmp)?|{re.escape(RECORDING_META)}(\.tmp)?|{MERGING}|{REPLACED}")
+"""Every name the recorder writes in ``<root>.parts``; any other entry is not ours."""
+_ROOT_ENTRIES = frozenset({"README.md", "meta", "data", "videos", "images", ".cache"})
+"""Every top-level name of a merged recording (LeRobot's folders, the card, the Hub client's cache)."""
+RUN_ONLY_FIELDS = ("root", "recipe", "resume", "workers", "keep_parts", "push_to_hub", "private")
+"""RecordConfig fields that say how or where to record, not what: a resume may change them."""
+LOCK_TEXT = b"fishbot-record: a recording of this root is in progress (safe to delete when none runs)\n"
+"""Content of a lock file the recorder made; it removes only lock files that hold exactly this."""
 
 
 def parts_dir(root: Path) -> Path:
     """Folder of the per-scene part datasets of ``root``."""
     return root.with_name(root.name + ".parts")
+
+
+def lock_path(root: Path) -> Path:
+    """The lock file of ``root`` (a sibling, so it exists before ``root`` and its parts do)."""
+    return root.with_name(root.name + ".lock")
+
+
+@contextlib.contextmanager
+def root_lock(root: Path) -> Iterator[None]:
+    """Hold ``<root>.lock`` (``flock``) for the block; refuse if another recorder holds it.
+
+    The file is removed on exit only while still held and only if it is the recorder's own (it holds
+    ``LOCK_TEXT``); a user's file of that name is locked but never changed. A recorder that opened the
+    file just before its holder removed it checks, once locked, that it holds the file now at that path.
+
+    Raises:
+        ValueError: another process holds the lock.
+    """
+    path = lock_path(root)
+    while True:
+        try:
+            fd, created = os.open(path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o644), True
+        except FileExistsError:
+            try:
+                fd, created = os.open(path, os.O_RDONLY), False
+            except FileNotFoundError:  # its holder just removed it: make it anew
+                continue
+            except OSError as e:
+                raise ValueError(
+                    f"cannot open the lock file {path} of --root {root} ({e.strerror}); "
+                    "make it readable or choose another --root"
+                ) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise ValueError(
+                f"--root {root} is being recorded by another fishbot-record right now (it holds {path}); "
+                "wait for it to finish or choose another --root"
+            ) from None
+        if _same_file(fd, path):
+            break
+        os.close(fd)  # we locked a file its holder had removed: try again with the one at the path
+    try:
+        if created:
+            os.write(fd, LOCK_TEXT)
+        yield
+    finally:
+        try:
+            with open(path, "rb") as f:
+                ours = f.read(len(LOCK_TEXT) + 1) == LOCK_TEXT
+            if ours and _same_file(fd, path):
+                path.unlink()  # while still held: whoever locks it next sees it gone and retries
+        except OSError:
+            pass
+        os.close(fd)
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    try:
+        a, b = os.fstat(fd), os.stat(path)
+    except FileNotFoundError:
+        return False
+    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
 
 
 def _jsonable(x: Any) -> Any:
@@ -224,7 +317,10 @@ def record_scene(config: RecordConfig, scene: Scene, parts: Path) -> dict:
         raise RuntimeError(
             f"{scene.name}: wrote {ds.meta.total_frames} frames, expected {sum(map(len, frames))}"
         )
+    canonical_stats(tmp)
     (tmp / SCENE_META).write_text(json.dumps(meta, indent=1))
+    if _PARENT_PID is not None and os.getppid() != _PARENT_PID:
+        os._exit(1)  # the recorder died: an orphan must not add scenes (the .tmp is cleared on resume)
     tmp.rename(final)
     return meta
 
@@ -234,7 +330,26 @@ def _import_lerobot_writers() -> None:
     import lerobot.datasets.lerobot_dataset  # noqa: F401
 
 
-def _init_worker() -> None:
+_PARENT_PID: int | None = None
+"""In a pool worker: the recorder's pid (None in the recorder itself)."""
+
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Have the kernel SIGKILL this worker when the recorder dies (Linux), so no orphan writes on."""
+    global _PARENT_PID
+    _PARENT_PID = parent_pid
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) != 0:
+            logger.warning("prctl(PR_SET_PDEATHSIG) failed: errno %d", ctypes.get_errno())
+    if os.getppid() != parent_pid:  # the recorder died before the signal was armed
+        os._exit(1)
+
+
+def _init_worker(parent_pid: int) -> None:
+    _die_with_parent(parent_pid)
     quiet_third_party_logs()
     _import_lerobot_writers()
 
@@ -254,15 +369,140 @@ class RecordResult:
     complete: bool
 
 
+def recipe_identity(recipe: dict[str, Any]) -> dict[str, Any]:
+    """What a recording's scenes depend on, from its recipe (a RecordConfig as JSON).
+
+    Leaves out the run-only fields and the plan's extent (``tracks``, ``scenes_per_track``,
+    ``random_tracks.scenes``): a resume may extend a recording, and the plan check compares the scenes.
+    """
+    identity = {k: v for k, v in recipe.items() if k not in RUN_ONLY_FIELDS}
+    identity.pop("tracks", None)
+    identity.pop("scenes_per_track", None)
+    if isinstance(identity.get("random_tracks"), dict):
+        identity["random_tracks"] = {k: v for k, v in identity["random_tracks"].items() if k != "scenes"}
+    return identity
+
+
+def _hash(x: Any) -> str:
+    return hashlib.sha256(json.dumps(x, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def plan_hashes(plan: list[Scene]) -> dict[str, str]:
+    """Per scene folder name, a hash of what the scene is (track, seeds, labels)."""
+    return {s.name: _hash(scene_identity(s)) for s in plan}
+
+
+def _differences(stored: Any, wanted: Any, prefix: str = "") -> list[str]:
+    """The dotted names of the fields where ``stored`` and ``wanted`` differ."""
+    if isinstance(stored, dict) and isinstance(wanted, dict):
+        keys = sorted(set(stored) | set(wanted))
+        return [d for k in keys for d in _differences(stored.get(k), wanted.get(k), f"{prefix}{k}.")]
+    return [] if stored == wanted else [prefix.rstrip(".") or "recipe"]
+
+
+def _refuse_other_recipe(where: Path, differences: list[str]) -> None:
+    if differences:
+        raise ValueError(
+            f"{where} was recorded with another recipe ({', '.join(differences[:4])} "
+            f"{'differs' if len(differences) == 1 else 'differ'}); "
+            "resume with the recipe and flags of the original recording, or choose another --root"
+        )
+
+
+def _read_json(path: Path, what: str) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        raise ValueError(
+            f"{path} is not a readable {what} ({type(e).__name__}); the recorder only resumes its own "
+            "recordings: move the folder away or choose another --root"
+        ) from None
+
+
+def check_root(config: RecordConfig, plan: list[Scene], root: Path) -> None:
+    """Refuse a ``root`` that holds anything but an (empty folder or a) recording of this recipe and plan.
+
+    A resume replaces ``root`` with the new merge, so it must be the recorder's own: a fishbot recording
+    (``meta/fishbot.json``) with only a recording's top-level entries, made with this recipe, whose
+    scenes are all scenes of this plan.
+
+    Raises:
+        ValueError: ``root`` is not this recipe's recording.
+    """
+    if not root.exists() and not root.is_symlink():
+        return
+    if root.is_symlink() or not root.is_dir():
+        raise ValueError(f"--root {root} is not a folder (a file or a link); choose another --root")
+    entries = sorted(p.name for p in root.iterdir())
+    if not entries:
+        return  # an empty folder: nothing to lose
+    if not (root / FISHBOT_META).is_file():
+        raise ValueError(
+            f"--root {root} is not a fishbot recording (it holds {', '.join(entries[:3])} and no "
+            f"{FISHBOT_META}) and --resume would replace it; choose another --root"
+        )
+    foreign = [e for e in entries if e not in _ROOT_ENTRIES]
+    if foreign:
+        raise ValueError(
+            f"--root {root} holds files a recording does not write ({', '.join(foreign[:3])}) that "
+            "--resume would delete; move them out of it or choose another --root"
+        )
+    stored = _read_json(root / FISHBOT_META, "recording's metadata")
+    recipe = stored.get("recipe") if isinstance(stored, dict) else None
+    if not isinstance(recipe, dict) or not isinstance(stored.get("episodes"), list):
+        raise ValueError(f"{root / FISHBOT_META} holds no recipe and episodes; choose another --root")
+    _refuse_other_recipe(root, _differences(recipe_identity(recipe), recipe_identity(_jsonable(config))))
+    for episode in stored["episodes"]:
+        index = episode.get("scene") if isinstance(episode, dict) else None
+        if not isinstance(index, int) or not 0 <= index < len(plan):
+            raise ValueError(
+                f"--root {root} holds scene {index!r}, which this plan of {len(plan)} scenes does not "
+                "have; resume with the original recipe's scene counts, or choose another --root"
+            )
+        identity = scene_identity(plan[index])
+        _refuse_other_recipe(root, _differences({k: episode.get(k) for k in identity}, identity))
+
+
 def check_resume(config: RecordConfig, plan: list[Scene], parts: Path) -> None:
-    """Refuse to mix scenes of another plan into a resumed recording."""
-    if parts.exists() and not config.resume:
+    """Refuse parts that are not this recipe's: unknown entries, another recipe, scenes of another plan.
+
+    Raises:
+        ValueError: ``parts`` exists without ``resume``, or is not this recipe's recording's parts.
+    """
+    if not parts.exists() and not parts.is_symlink():
+        return
+    if not config.resume:
         raise ValueError(f"{parts} holds an earlier recording's scenes; pass --resume=true to continue it")
+    if parts.is_symlink() or not parts.is_dir():
+        raise ValueError(f"{parts} is not a folder (a file or a link); move it away or choose another --root")
+    names = sorted(p.name for p in parts.iterdir())
+    foreign = [n for n in names if not _PART_ENTRY.fullmatch(n)]
+    scenes = [n for n in names if re.fullmatch(r"scene-\d{5}", n)]
+    foreign += [n for n in scenes if not (parts / n / SCENE_META).is_file()]  # a finished scene has one
+    if foreign:
+        raise ValueError(
+            f"{parts} holds files a recording does not write ({', '.join(foreign[:3])}); move them out of "
+            "it or choose another --root"
+        )
+    marker = parts / RECORDING_META
+    if marker.exists():  # parts written before the marker existed have only the per-scene checks
+        stored = _read_json(marker, "recording marker")
+        if not isinstance(stored, dict) or not isinstance(stored.get("scenes"), dict):
+            raise ValueError(
+                f"{marker} is not a recording marker; move {parts} away or choose another --root"
+            )
+        _refuse_other_recipe(parts, _differences(stored.get("recipe"), recipe_identity(_jsonable(config))))
+        wanted = plan_hashes(plan)
+        other = [n for n, h in stored["scenes"].items() if n in wanted and wanted[n] != h]
+        _refuse_other_recipe(parts, [f"the plan's {n}" for n in other])
+    same = {"n_fish": config.n_fish, "motion_mode": config.motion_mode}
+    same |= {"fpv": [config.fpv_height, config.fpv_width], "dart_noise": list(config.dart_noise)}
+    dagger = scene_identity(plan[0], config).get("dagger") if plan else None  # hashes the checkpoint once
     for scene in plan:
         meta_path = parts / scene.name / SCENE_META
         if meta_path.exists():
-            stored = json.loads(meta_path.read_text())
-            identity = scene_identity(scene, config)
+            stored = _read_json(meta_path, "scene description")
+            identity = scene_identity(scene) | ({"dagger": dagger} if dagger is not None else {})
             if {k: stored.get(k) for k in identity} != identity or ("dagger" in stored) != (
                 "dagger" in identity
             ):
@@ -271,12 +511,23 @@ def check_resume(config: RecordConfig, plan: list[Scene], parts: Path) -> None:
                     "policy differ); "
                     "resume with the recipe and flags of the original recording, or choose another --root"
                 )
-    existing = (
-        {p.name for p in parts.glob("scene-*") if not p.name.endswith(".tmp")} if parts.exists() else set()
-    )
-    extra = existing - {s.name for s in plan}
+            _refuse_other_recipe(parts / scene.name, _differences({k: stored.get(k) for k in same}, same))
+    extra = set(scenes) - {s.name for s in plan}
     if extra:
         raise ValueError(f"{parts} holds scenes {sorted(extra)[:3]}... that this plan does not have")
+
+
+def write_marker(config: RecordConfig, plan: list[Scene], parts: Path) -> None:
+    """Write ``<parts>/recording.json`` (atomically): whose parts these are, for a later ``--resume``."""
+    marker = {
+        "recorder": "fishbot-record",
+        "recipe": recipe_identity(_jsonable(config)),
+        "recipe_hash": _hash(recipe_identity(_jsonable(config))),
+        "scenes": plan_hashes(plan),
+    }
+    tmp = parts / (RECORDING_META + ".tmp")
+    tmp.write_text(json.dumps(marker, indent=1, sort_keys=True))
+    tmp.replace(parts / RECORDING_META)
 
 
 def record(config: RecordConfig) -> RecordResult:
@@ -284,11 +535,22 @@ def record(config: RecordConfig) -> RecordResult:
     config.validate()
     root = config.resolved_root()
     plan = make_plan(config)
+    root.parent.mkdir(parents=True, exist_ok=True)  # for the lock file
+    # Held until the merge is in place: the checks below stay true while this recorder works.
+    with root_lock(root):
+        return _record_locked(config, plan, root)
+
+
+def _record_locked(config: RecordConfig, plan: list[Scene], root: Path) -> RecordResult:
     parts = parts_dir(root)
+    # Before anything is written: both folders must be this recipe's recording (or absent).
     check_resume(config, plan, parts)
-    parts.mkdir(parents=True, exist_ok=True)
-    for stale in parts.glob("*.tmp"):  # scenes a killed run left half-written
-        shutil.rmtree(stale)
+    check_root(config, plan, root)
+    parts.mkdir(exist_ok=True)
+    for stale in list(parts.iterdir()):  # what a killed run left half-written (our names: checked above)
+        if stale.name.endswith(".tmp"):
+            _remove(stale)
+    write_marker(config, plan, parts)
     t0 = time.perf_counter()
     metas: dict[int, dict] = {}
     todo = [s for s in plan if not (parts / s.name / SCENE_META).exists()]
@@ -310,7 +572,8 @@ def record(config: RecordConfig) -> RecordResult:
             warm.start()
             ctx = mp.get_context("spawn")  # fresh interpreters: no inherited GL context
             args = [(config, s, parts) for s in todo]
-            with ctx.Pool(min(config.workers, len(todo)), initializer=_init_worker) as pool:
+            n = min(config.workers, len(todo))
+            with ctx.Pool(n, initializer=_init_worker, initargs=(os.getpid(),)) as pool:
                 for meta in pool.imap_unordered(_worker, args):
                     metas[meta["scene"]] = meta
                     bar.update()
@@ -325,12 +588,31 @@ def record(config: RecordConfig) -> RecordResult:
         raise KeyboardInterrupt("interrupted before the first scene finished; nothing was written")
     frames = merge(config, done, [metas[s.index] for s in done], root, complete=not interrupted)
     if not config.keep_parts and not interrupted:
-        shutil.rmtree(parts)
+        remove_parts(parts)
     episodes = sum(m["n_fish"] for m in metas.values())
     result = RecordResult(root, episodes, frames, time.perf_counter() - t0, complete=not interrupted)
     if interrupted:
         raise RecordingInterrupted(result)
     return result
+
+
+def remove_parts(parts: Path) -> None:
+    """Delete the recorder's own entries of ``parts``, then the folder if nothing else is in it."""
+    for entry in list(parts.iterdir()):
+        if _PART_ENTRY.fullmatch(entry.name):
+            _remove(entry)
+    try:
+        parts.rmdir()
+    except OSError:  # something appeared in it while recording: not ours to delete
+        logger.warning("kept %s: it holds files the recorder did not write", parts)
+
+
+def _remove(path: Path) -> None:
+    """Delete a file, a link (not what it points to) or a folder tree."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink()
 
 
 class RecordingInterrupted(KeyboardInterrupt):
@@ -342,11 +624,15 @@ class RecordingInterrupted(KeyboardInterrupt):
 
 
 def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Path, complete: bool) -> int:
-    """Aggregate the scene parts into ``root`` (replacing it atomically); returns the frame count."""
+    """Aggregate the scene parts into ``root``; returns the frame count.
+
+    The merge is staged in ``<root>.parts`` and renamed into place; an earlier ``root`` (checked to be
+    this recipe's recording) is moved aside first and deleted only once the new one is in place.
+    """
     from lerobot.datasets.aggregate import aggregate_datasets
 
     parts = parts_dir(root)
-    tmp = root.with_name(root.name + ".merging")
+    tmp = parts / MERGING  # staged in our own folder: a sibling of root might be the user's
     shutil.rmtree(tmp, ignore_errors=True)
     aggregate_datasets(
         repo_ids=[config.repo_id] * len(scenes),
@@ -359,6 +645,7 @@ def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Pa
         concatenate_data=config.image_dtype != "image",
     )
     _labelled_gate_pose_stats(tmp)
+    canonical_stats(tmp)
     episodes: list[dict[str, Any]] = []
     for meta in metas:
         for fish in meta["fish"]:
@@ -373,9 +660,13 @@ def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Pa
             )
     fishbot_meta = {"complete": complete, "recipe": _jsonable(config), "episodes": episodes}
     (tmp / FISHBOT_META).write_text(json.dumps(fishbot_meta, indent=1))
-    if root.exists():
-        shutil.rmtree(root)
+    check_root(config, make_plan(config), root)  # still ours (hours may have passed since the start)
+    replaced = parts / REPLACED
+    shutil.rmtree(replaced, ignore_errors=True)
+    if root.exists():  # moved aside, not deleted, until the new merge is in its place
+        root.rename(replaced)
     tmp.rename(root)
+    shutil.rmtree(replaced, ignore_errors=True)
     from fishbot.recording.card import write_card
 
     write_card(root)
@@ -397,3 +688,12 @@ def _labelled_gate_pose_stats(root: Path) -> None:
     fresh = get_feature_stats(labels, axis=0, keepdims=False)
     stats[schema.KEY_GATE_POSE] = {k: np.asarray(v).tolist() for k, v in fresh.items()}
     stats_path.write_text(json.dumps(stats, indent=4))
+
+
+def canonical_stats(root: Path) -> None:
+    """Rewrite ``meta/stats.json`` with sorted keys, so two runs of a recipe write the same bytes.
+
+    LeRobot writes the features in set order, which changes with the interpreter's hash seed.
+    """
+    stats_path = root / "meta" / "stats.json"
+    stats_path.write_text(json.dumps(json.loads(stats_path.read_text()), indent=4, sort_keys=True))

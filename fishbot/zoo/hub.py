@@ -3,7 +3,9 @@
 ``push`` uploads a verified entry folder (its card is the repo's ``README.md``) and tags the commit;
 ``pull`` downloads a tag into a temporary folder next to the cache, checks every file against the
 registry and only then moves it into place, so the cache never holds a half-written or unverified
-entry. Both say in one sentence why they cannot run (offline, unknown repo or tag, bad file).
+entry. The entry is validated and its destination checked to lie inside the cache before anything
+is written, so a registry from elsewhere cannot make it write or delete outside the cache. Both say
+in one sentence why they cannot run (offline, unknown repo or tag, bad file).
 """
 
 from __future__ import annotations
@@ -29,10 +31,12 @@ def install(entry: ZooEntry, source: Path, cache_dir: Path | None = None) -> Pat
         The installed folder.
 
     Raises:
-        ZooError: a missing, extra or changed file; nothing is written then.
+        ZooError: a malformed entry (its name or version would leave the cache), a destination
+            outside the cache, or a missing or changed file; nothing is written or removed then.
     """
+    entry.validate()  # again: a caller may hand in an entry that did not come from Registry.load
+    dest = cached_folder(entry, cache_dir)  # inside the cache, links resolved, before any write
     check_files(entry, source, allow_extra=True)
-    dest = cached_folder(entry, cache_dir)
     dest.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{entry.version}-", dir=dest.parent))
     try:
@@ -54,8 +58,10 @@ def pull(entry: ZooEntry, cache_dir: Path | None = None, *, force: bool = False)
     again).
 
     Raises:
-        ZooError: offline, the repo or tag does not exist, or the download does not match the registry.
+        ZooError: a malformed entry or a destination outside the cache (before anything is written),
+            offline, the repo or tag does not exist, or the download does not match the registry.
     """
+    entry.validate()
     dest = cached_folder(entry, cache_dir)
     if dest.is_dir() and not force:
         check_files(entry, dest)
@@ -93,6 +99,7 @@ def push(entry: ZooEntry, folder: Path, *, private: bool = False) -> str:
     Raises:
         ZooError: the folder does not match the registry, the tag exists, or the Hub cannot be reached.
     """
+    entry.validate()
     check_files(entry, folder)
     if is_offline_mode():
         raise ZooError(f"cannot push {entry.ref}: HF_HUB_OFFLINE is set; unset it and log in (hf auth login)")

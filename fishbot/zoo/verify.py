@@ -1,4 +1,4 @@
-"""Checks of a zoo entry: hashes, strict load, actions on the reference frames, a smoke flight.
+"""Checks of a zoo entry: hashes, finite weights, strict load, reference-frame actions, a smoke flight.
 
 The strict load runs under the current code; the smoke flight is one episode of one fish.
 
@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from fishbot import schema
+from fishbot.policies.checkpoint import check_weights
 from fishbot.policies.reference import STORED_TOL
 
 if TYPE_CHECKING:
@@ -129,12 +130,16 @@ class Verified:
 
 
 def verify_entry(entry: ZooEntry, folder: Path, zoo_dir: Path, *, smoke: bool = True) -> Verified:
-    """Hashes, strict load, reference actions, and (``smoke``) a one-episode flight, in that order.
+    """Hashes, finite weights, strict load, reference actions, and (``smoke``) a flight, in that order.
 
     Raises:
         ZooError: the first check that fails, in one sentence.
     """
     check_files(entry, folder)
+    try:
+        check_weights(folder)  # every tensor, not only those the reference actions exercise
+    except ValueError as e:
+        raise ZooError(f"{entry.ref}: {e}") from None
     load_strict(entry, folder)
     if not entry.reference_actions:
         raise ZooError(f"{entry.ref} has no reference actions in the registry; run scripts/update_zoo.py")

@@ -193,15 +193,17 @@ def test_two_shards_give_the_same_results_as_one_run_and_resume(tmp_path):
         ([], "nothing to benchmark"),
     ],
 )
-def test_bad_input_one_sentence_nothing_written(toy_checkpoint, tmp_path, args, message):
+def test_bad_input_one_sentence_nothing_written(toy_checkpoint, tmp_path, capsys, args, message):
     from fishbot.cli.benchmark import main
 
     out = tmp_path / "out"
     args = [a.format(tmp=tmp_path, ckpt=toy_checkpoint) for a in args]
+    capsys.readouterr()
     with pytest.raises(SystemExit) as exit_info:
         main(["--suite=smoke", *args, f"--output_dir={out}", "--progress=false"])
-    text = str(exit_info.value.code)
-    assert text.startswith("fishbot-benchmark: ") and message in text and "\n" not in text
+    text = capsys.readouterr().err
+    assert exit_info.value.code == 2
+    assert text.startswith("fishbot-benchmark: error: ") and message in text and text.count("\n") == 1
     assert not out.exists()
 
 

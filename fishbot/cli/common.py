@@ -1,0 +1,117 @@
+"""What every fishbot command line shares: parsing into a config, and bad input as one sentence.
+
+A command refuses bad input with one line on stderr, ``<prog>: error: <what was wrong and how to fix
+it>``, and exit status 2 (as argparse does), before it creates any output. :func:`parse_config` turns
+draccus's and YAML's parse errors (a traceback each) into such a sentence; :func:`run_main` turns the
+:class:`ValueError` that fishbot's validators raise into one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import NoReturn
+
+USAGE_EXIT = 2
+"""Exit status of a refused input (argparse's)."""
+
+
+class UsageError(ValueError):
+    """Bad command-line input; the message is one sentence saying what was wrong and how to fix it."""
+
+
+def one_line(message: object) -> str:
+    """``message`` as a single line (newlines and runs of spaces collapsed)."""
+    return " ".join(str(message).split())
+
+
+def parse_config[T](cls: type[T], args: Sequence[str]) -> T:
+    """``draccus.parse(cls, args=args)``, with every parse error raised as a :class:`UsageError`.
+
+    ``--help`` still prints and exits 0. An unknown flag would otherwise print argparse's usage block
+    and a type error a traceback; here each becomes its last line, the one that says what was wrong.
+
+    Raises:
+        UsageError: an unknown flag, a value of the wrong type, an unreadable config file.
+    """
+    import draccus
+    import yaml
+    from draccus.utils import DraccusException
+
+    captured = io.StringIO()
+    try:
+        with contextlib.redirect_stderr(captured):
+            return draccus.parse(cls, args=list(args))
+    except SystemExit as e:
+        if e.code in (0, None):
+            sys.stderr.write(captured.getvalue())
+            raise
+        lines = [line for line in captured.getvalue().splitlines() if line.strip()]
+        last = lines[-1] if lines else f"invalid arguments {list(args)}"
+        raise UsageError(last.split("error: ", 1)[-1] + " (--help lists every flag)") from None
+    except DraccusException as e:
+        # draccus names the field as `a.b`: say it as the flag the user typed.
+        text = one_line(e)
+        if text.startswith("`") and "`:" in text:
+            field, _, rest = text[1:].partition("`:")
+            text = f"--{field}:{rest}"
+        raise UsageError(f"{text} (--help lists every flag and its type)") from None
+    except yaml.YAMLError as e:
+        problem = getattr(e, "problem", None) or one_line(e)
+        raise UsageError(
+            f"a value or config file is not valid YAML ({problem}); check brackets and quotes"
+        ) from None
+    except (OSError, TypeError) as e:  # a config file that cannot be read, or a field of the wrong kind
+        raise UsageError(one_line(e)) from None
+
+
+def fail(prog: str, message: object) -> NoReturn:
+    """Print ``<prog>: error: <message>`` as one line on stderr and exit with status 2."""
+    print(f"{prog}: error: {one_line(message)}", file=sys.stderr)
+    raise SystemExit(USAGE_EXIT)
+
+
+def run_main(prog: str, fn: Callable[[], int | None]) -> int:
+    """Run a command's body; a :class:`ValueError` (bad input) becomes :func:`fail`'s one line.
+
+    Returns:
+        ``fn``'s exit status (0 for None).
+    """
+    try:
+        code = fn()
+    except ValueError as e:
+        fail(prog, e)
+    return 0 if code is None else code
+
+
+def check_output_dir(path: Path, flag: str = "--output_dir") -> None:
+    """Refuse an output folder that is a file, or that sits under a file or an unwritable folder.
+
+    Nothing is created: a command calls this while it validates, and makes the folder only later.
+
+    Raises:
+        UsageError: the folder cannot be created or written.
+    """
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{flag} {path} is an existing file, not a folder; choose a folder")
+    parent = path
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UsageError(f"{flag} {path} lies under the file {parent}; choose a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"{flag} {path}: {parent} is not writable; choose a writable folder")
+
+
+def check_positive(flag: str, value: object, *, minimum: int = 1) -> None:
+    """Refuse an integer flag below ``minimum`` (or not an integer) with one sentence.
+
+    Raises:
+        UsageError: the value is not an integer >= ``minimum``.
+    """
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise UsageError(f"{flag} must be an integer >= {minimum}, got {value!r}")

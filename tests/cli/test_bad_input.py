@@ -1,0 +1,190 @@
+"""Bad input, command by command: one line on stderr, a non-zero exit, and not one file changed.
+
+Each row is run in-process against a scratch folder holding inputs a user might point at by mistake
+(a thesis folder, a file where a folder belongs, an empty folder, a broken track file, a checkpoint
+with truncated weights). The whole folder is snapshotted (every path and every file's bytes) before
+and after, so a command that creates an output folder before it refuses fails the row. A few rows run
+the installed console scripts, to show that the entry points exit the same way.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from fishbot.cli import benchmark, demo, record, zoo
+from fishbot.cli import inspect as inspect_cli
+
+CLIS = {
+    "fishbot-record": record.main,
+    "fishbot-benchmark": benchmark.main,
+    "fishbot-demo": demo.main,
+    "fishbot-inspect": inspect_cli.main,
+    "fishbot-zoo": zoo.main,
+}
+
+
+@pytest.fixture(scope="module")
+def toy_ckpt(tmp_path_factory) -> Path:
+    """An untrained cmvae checkpoint folder, as lerobot-train saves one (not a zoo entry)."""
+    from fishbot.policies.reference import save_toy_checkpoint
+
+    return save_toy_checkpoint(tmp_path_factory.mktemp("toy") / "pretrained_model", "cmvae")
+
+
+@pytest.fixture
+def scratch(tmp_path, toy_ckpt, monkeypatch) -> Path:
+    """A working folder with the mistaken inputs; the commands run with it as their cwd."""
+    (tmp_path / "thesis").mkdir()
+    (tmp_path / "thesis" / "thesis.txt").write_text("three years of work\n")
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "a_file").write_text("not a folder\n")
+    for name, fields in {
+        "length_text": {"kind": "straight", "n_gates": 5, "length": "40"},
+        "laps_text": {"kind": "circle", "n_gates": 6, "laps": "x"},
+        "gate_number": {"kind": "straight", "n_gates": 5, "gate": 3},
+    }.items():
+        (tmp_path / f"{name}.json").write_text(json.dumps(fields))
+    (tmp_path / "broken.json").write_text("{not json")
+    truncated = tmp_path / "half_weights"
+    shutil.copytree(toy_ckpt, truncated)
+    weights = truncated / "model.safetensors"
+    weights.write_bytes(weights.read_bytes()[: weights.stat().st_size // 2])
+    (tmp_path / "list_zoo").mkdir()
+    (tmp_path / "list_zoo" / "registry.yaml").write_text("- name: cmvae\n")
+    fake_ds = tmp_path / "fake_ds"
+    (fake_ds / "meta").mkdir(parents=True)
+    (fake_ds / "meta" / "info.json").write_text("{}")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def snapshot(root: Path) -> dict[str, str]:
+    """Every path under ``root``: a file's sha256, or ``dir`` for a folder."""
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for d in dirnames:
+            out[str(Path(dirpath, d).relative_to(root))] = "dir"
+        for f in filenames:
+            p = Path(dirpath, f)
+            out[str(p.relative_to(root))] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+ROWS = [
+    # fishbot-record
+    ("fishbot-record", ["--workers=two"], "--workers: Couldn't parse 'two' into an int"),
+    ("fishbot-record", ["--nope=1"], "unrecognized arguments: --nope=1"),
+    ("fishbot-record", ["--n_fish=[1"], "not valid YAML"),
+    ("fishbot-record", ["--n_fish=0"], "--n_fish must be an integer >= 1"),
+    ("fishbot-record", ["--tracks=[nope]"], "unknown track(s) ['nope']"),
+    ("fishbot-record", ["--recipe=no_such_recipe"], "no recipe 'no_such_recipe'"),
+    ("fishbot-record", ["--max_steps=-3"], "--max_steps must be >= 1"),
+    ("fishbot-record", ["--motion_mode=fast"], "--motion_mode must be one of"),
+    ("fishbot-record", ["--dart_noise=[1,2]"], "--dart_noise"),
+    ("fishbot-record", ["--repo_id=noslash"], "--repo_id must look like '<user>/<name>'"),
+    ("fishbot-record", ["--root=a_file"], "already exists"),
+    ("fishbot-record", ["--root=thesis"], "already exists"),
+    ("fishbot-record", ["--recipe=fishbot_smoke", "--root=a_file/ds"], "not writable"),
+    ("fishbot-record", ["--policy_path=empty"], "not a LeRobot checkpoint folder"),
+    ("fishbot-record", ["--unlabelled_fraction=2"], "--unlabelled_fraction must be in [0, 1]"),
+    (
+        "fishbot-record",
+        ["--recipe=fishbot_smoke", "--root=thesis", "--resume=true"],
+        "is not a fishbot recording (it holds thesis.txt",
+    ),
+    # fishbot-benchmark
+    ("fishbot-benchmark", ["--batch_trials=abc"], "--batch_trials: Couldn't parse 'abc' into an int"),
+    ("fishbot-benchmark", ["--batch_trials=0", "--expert=true"], "--batch_trials must be an integer >= 1"),
+    ("fishbot-benchmark", ["--suite=nope", "--expert=true"], "unknown suite 'nope'"),
+    ("fishbot-benchmark", ["--expert=true", "--shard=2/2"], "--shard must be i/N"),
+    ("fishbot-benchmark", ["--expert=true", "--output_dir=a_file"], "is an existing file, not a folder"),
+    ("fishbot-benchmark", ["--expert=true", "--output_dir=a_file/run"], "lies under the file"),
+    ("fishbot-benchmark", ["--policy.path=empty"], "not a LeRobot checkpoint folder (no config.json)"),
+    ("fishbot-benchmark", ["--policy.path=half_weights"], "cannot be read as safetensors"),
+    ("fishbot-benchmark", ["--expert=true", "--torch_threads=0"], "--torch_threads must be"),
+    ("fishbot-benchmark", ["--expert=true", "--fpv_width=-1"], "--fpv_width must be"),
+    ("fishbot-benchmark", ["--expert=true", "--report_only=true"], "holds no trials/ yet"),
+    ("fishbot-benchmark", ["--labels=[a]", "--expert=true"], "--labels needs one label per --policy.path"),
+    ("fishbot-benchmark", ["--expert=maybe"], "--expert"),
+    ("fishbot-benchmark", [], "nothing to benchmark"),
+    # fishbot-demo
+    ("fishbot-demo", ["--max_steps=-3"], "--max_steps must be an integer >= 1, got -3"),
+    ("fishbot-demo", ["--policy=empty"], "not a LeRobot checkpoint folder (no config.json)"),
+    ("fishbot-demo", ["--policy=./no_such_folder"], "not a LeRobot checkpoint folder"),
+    ("fishbot-demo", ["--policy=half_weights"], "cannot be read as safetensors"),
+    ("fishbot-demo", ["--policy=nope"], "no zoo entry named 'nope'"),
+    ("fishbot-demo", ["--task=nope"], "unknown track 'nope'"),
+    ("fishbot-demo", ["--task=length_text.json"], "length must be a number, got '40'"),
+    ("fishbot-demo", ["--task=laps_text.json"], "laps must be an integer, got 'x'"),
+    ("fishbot-demo", ["--task=gate_number.json"], "gate must be an object of GateSize fields"),
+    ("fishbot-demo", ["--task=broken.json"], "is not valid JSON"),
+    ("fishbot-demo", ["--n_fish=0"], "--n_fish must be an integer >= 1"),
+    ("fishbot-demo", ["--n_fish=x"], "--n_fish: Couldn't parse 'x' into an int"),
+    ("fishbot-demo", ["--view=side"], "--view must be one of"),
+    ("fishbot-demo", ["--motion_mode=x"], "--motion_mode must be one of"),
+    ("fishbot-demo", ["--fps=0"], "--fps must be an integer >= 1"),
+    ("fishbot-demo", ["--output_dir=a_file"], "is an existing file, not a folder"),
+    ("fishbot-demo", ["--bogus=1"], "unrecognized arguments: --bogus=1"),
+    # fishbot-inspect
+    ("fishbot-inspect", [], "Missing required field(s) `root`"),
+    ("fishbot-inspect", ["--root=empty"], "is not a LeRobot dataset (no meta/info.json)"),
+    ("fishbot-inspect", ["--root=fake_ds"], "cannot be read as a fishbot recording"),
+    ("fishbot-inspect", ["--root=fake_ds", "--frames=0"], "--frames must be an integer >= 1"),
+    ("fishbot-inspect", ["--root=fake_ds", "--output_dir=a_file"], "is an existing file, not a folder"),
+    # fishbot-zoo (the registry's own schema errors: tests/zoo/test_zoo_safety.py)
+    ("fishbot-zoo", ["bogus"], "invalid choice: 'bogus'"),
+    ("fishbot-zoo", ["show"], "the following arguments are required: ref"),
+    ("fishbot-zoo", ["path", "nope"], "no zoo entry named 'nope'"),
+    ("fishbot-zoo", ["show", "cmvae@9.9.9"], "cmvae has no version 9.9.9"),
+    ("fishbot-zoo", ["--zoo_dir=empty", "list"], "no zoo registry at empty/registry.yaml"),
+    ("fishbot-zoo", ["--zoo_dir=list_zoo", "list"], "the top level is a list, not a mapping"),
+    ("fishbot-zoo", ["--cache_dir=empty", "pull", "cmvae@0.4.0"], "HF_HUB_OFFLINE is set"),
+]
+
+
+def run_in_process(prog: str, args: list[str]) -> int:
+    """The command's exit status (its ``main`` returns it or raises SystemExit)."""
+    try:
+        code = CLIS[prog](args)
+    except SystemExit as e:
+        code = e.code
+    return code if isinstance(code, int) else 1
+
+
+@pytest.mark.parametrize(("prog", "args", "message"), ROWS, ids=[f"{r[0]} {' '.join(r[1])}" for r in ROWS])
+def test_bad_input_is_one_sentence_and_changes_nothing(scratch, capfd, prog, args, message):
+    before = snapshot(scratch)
+    capfd.readouterr()
+    code = run_in_process(prog, args)
+    err = capfd.readouterr().err
+    assert code == 2, (code, err)
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{prog}: error: "), err
+    assert message in lines[0], lines[0]
+    assert snapshot(scratch) == before
+
+
+@pytest.mark.parametrize(
+    ("prog", "args", "message"),
+    [
+        ("fishbot-record", ["--workers=two"], "Couldn't parse 'two'"),
+        ("fishbot-benchmark", ["--batch_trials=abc"], "Couldn't parse 'abc'"),
+        ("fishbot-demo", ["--max_steps=-3"], "--max_steps must be"),
+    ],
+)
+def test_console_scripts_exit_2_with_one_line(scratch, prog, args, message):
+    before = snapshot(scratch)
+    exe = Path(sys.executable).parent / prog
+    proc = subprocess.run([str(exe), *args], capture_output=True, text=True, cwd=scratch, timeout=300)
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{prog}: error: ") and message in lines[0], proc.stderr
+    assert snapshot(scratch) == before
