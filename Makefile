@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export HF_HUB_OFFLINE ?= 1
 
-.PHONY: setup demo test bench expert-report lint
+.PHONY: setup demo test test-fast speed expert-report lint
 
 $(STAMP): pyproject.toml
 	$(PY) -m uv --version >/dev/null 2>&1 || $(PY) -m pip install --quiet uv
@@ -20,17 +20,21 @@ setup: $(STAMP)
 demo: setup  ## the main job: 3 fish through the noisy S-track -> outputs/demo/
 	$(BIN)/fishbot-demo
 
-test: setup  ## lint (incl. docstrings), type check, then the whole suite on both cores
-	$(BIN)/ruff check fishbot tests scripts lerobot_policy_fishbot
+test: setup  ## lint (incl. docstrings), type check, then the whole suite on both cores, slowest first
+	$(BIN)/ruff check fishbot tests scripts experiments lerobot_policy_fishbot
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -n 2 --durations=15
+	$(BIN)/python -m pytest -n 2 --dist=worksteal --durations=15
 
-bench: setup  ## env step vs raw MuJoCo loop, side by side
-	$(BIN)/python scripts/benchmark_env.py
+test-fast: setup  ## the edit loop (< 2 min): lint, then every test not marked slow (one toy end to end)
+	$(BIN)/ruff check fishbot tests scripts experiments lerobot_policy_fishbot
+	$(BIN)/python -m pytest -n 2 --dist=worksteal -m "not slow" --durations=10
+
+speed: setup  ## env step vs raw MuJoCo loop, side by side (the other speed_*.py scripts: docs/speed.md)
+	$(BIN)/python scripts/speed_env.py
 
 expert-report: setup  ## expert gate rates per track, mode and school size
-	$(BIN)/python scripts/expert_report.py
+	$(BIN)/python experiments/expert_rates/run.py
 
 lint: setup
-	$(BIN)/ruff format --check fishbot tests scripts lerobot_policy_fishbot
-	$(BIN)/ruff check fishbot tests scripts lerobot_policy_fishbot
+	$(BIN)/ruff format --check fishbot tests scripts experiments lerobot_policy_fishbot
+	$(BIN)/ruff check fishbot tests scripts experiments lerobot_policy_fishbot

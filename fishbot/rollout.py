@@ -293,6 +293,34 @@ class PolicyActor:
         return [""] * env.num_envs
 
 
+_POLICY_ACTORS: dict[tuple[str, str, str, int, int], PolicyActor] = {}
+"""Checkpoints loaded in this process, by folder, weights fingerprint, device and image size."""
+
+
+def load_policy_actor(
+    path: str | Path, *, fpv_width: int = 64, fpv_height: int = 64, device: str | None = "cpu"
+) -> PolicyActor:
+    """A checkpoint as an actor for ``--env.type=fishbot`` images of that size, loaded once per process.
+
+    The one way fishbot's tools (benchmark, recorder, demo, studies) turn a checkpoint into an actor:
+    :meth:`PolicyActor.from_pretrained` (the ``lerobot-eval`` load, after the checkpoint checks) the
+    first time, the same actor after that for the same folder, weights, device and image size. The
+    actor's policy is reset at every episode, so sharing it between episodes in turn is safe.
+
+    Raises:
+        ValueError: the folder is refused (see :meth:`PolicyActor.from_pretrained`).
+    """
+    from fishbot.envs.configs import FishbotEnv
+    from fishbot.policies.checkpoint import check_checkpoint, checkpoint_fingerprint
+
+    check_checkpoint(path)  # before hashing it as a key: an incomplete folder is reported as such
+    key = (str(Path(path).resolve()), checkpoint_fingerprint(path), str(device), fpv_width, fpv_height)
+    if key not in _POLICY_ACTORS:
+        env_cfg = FishbotEnv(fpv_width=fpv_width, fpv_height=fpv_height)
+        _POLICY_ACTORS[key] = PolicyActor.from_pretrained(path, env_cfg, device=device)
+    return _POLICY_ACTORS[key]
+
+
 class MixedActor:
     """DAgger-style mixing: per fish, the policy acts with probability ``beta``, else the expert.
 

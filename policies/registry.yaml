@@ -1,7 +1,8 @@
 # The model zoo's registry: one entry per (name, version), the one table of the zoo (fishbot.zoo).
-# People write name .. hub_repo and finetuning's description/commands/results; scripts/update_zoo.py
-# fills in scores, dataset.recipe_sha256, reference_actions, finetuning.suites and files, and generates
-# every entry's README.md (its model card) and policies/README.md from this file.
+# People write name .. hub_repo, reports (the benchmark report folders its scores come from) and
+# finetuning's description/commands/results; `fishbot-zoo update` fills in scores,
+# dataset.recipe_sha256, reference_actions, finetuning.suites and files, and generates every entry's
+# README.md (its model card), policies/README.md and the tables of docs/results.md from this file.
 entries:
 - name: cmvae
   version: 0.1.0
@@ -22,8 +23,8 @@ entries:
     steps: 3000
     wall_time_s: 2277
     commands:
-    - python scripts/train_policy.py --policy_type=cmvae --schedule=joint --steps=3000 \
-    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/cmvae_joint \'
+    - fishbot-train --policy.type=cmvae --schedule=joint --steps=3000 \
+    - '  --dataset.root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/cmvae_joint \'
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: Step 3000 of a run started with --steps=5000 (constant learning rate, so it equals a 3000-step run; train_config.json
       records 5000), chosen over step 1000 by the held-out suite's gate rate.
@@ -31,6 +32,10 @@ entries:
   - Held-out random tracks and water pass about 75 % of gates; sharp curvature and unseen water are the failures.
   - Trained in kinematic mode only; dynamic mode passes fewer gates.
   hub_repo: fishbot/fishbot-cmvae
+  reports:
+  - docs/results/paper-kinematic-first-zoo
+  - docs/results/paper-dynamic-first-zoo
+  - docs/results/heldout-kinematic-first-zoo
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -41,7 +46,7 @@ entries:
     full_track_successes: 28
     fish: 30
     collisions: 128
-    source: docs/results/paper-kinematic/results.json
+    source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: paper
     motion_mode: dynamic
@@ -52,7 +57,7 @@ entries:
     full_track_successes: 16
     fish: 30
     collisions: 452
-    source: docs/results/paper-dynamic/results.json
+    source: docs/results/paper-dynamic-first-zoo/results.json
     conditions: {}
   - suite: heldout
     motion_mode: kinematic
@@ -63,7 +68,7 @@ entries:
     full_track_successes: 16
     fish: 35
     collisions: 7
-    source: docs/results/heldout-kinematic/results.json
+    source: docs/results/heldout-kinematic-first-zoo/results.json
     conditions:
       clear_bright:
         gates_passed: 47
@@ -131,7 +136,7 @@ entries:
   - [1.139994, 0.10717, -0.13421, 0.128018]
   - [1.131043, -0.003342, 0.120322, 0.059883]
   files:
-    README.md: 4d5f6a18ac1d2ac8d12330546f016628666af98d1d7a2d522d90e715670d53c5
+    README.md: f9fa8c25e07ce8fa7cbfdc9aa5cbcf883dbfef3433cb0230dbd8a65702db15d0
     config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
     model.safetensors: 5b900a040413d8d2d4d983aaab8ea7040c999aaed7bd958ac630208256551353
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -158,8 +163,8 @@ entries:
     steps: 3000
     wall_time_s: 1456
     commands:
-    - python scripts/train_policy.py --policy_type=cmvae --schedule=joint --steps=5000 --save_freq=1000 \
-    - '  --dataset_root=outputs/datasets/fishbot/broad_train --output_dir=outputs/train/broad/cmvae_joint \'
+    - fishbot-train --policy.type=cmvae --schedule=joint --steps=5000 --save_freq=1000 \
+    - '  --dataset.root=outputs/datasets/fishbot/broad_train --output_dir=outputs/train/broad/cmvae_joint \'
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: This is the run's step-3000 checkpoint (checkpoints/003000/pretrained_model; constant learning rate,
       so it equals a 3000-step run; train_config.json records 5000). It was chosen over step 5000 (333/360) and
@@ -172,6 +177,13 @@ entries:
     gate, which is the circle's last, instead of swinging onto the circle.
   - Trained in kinematic mode only; dynamic mode passes 77.6 % on the paper suite.
   hub_repo: fishbot/fishbot-cmvae
+  reports:
+  - docs/results/paper-kinematic-first-zoo
+  - docs/results/paper-dynamic-first-zoo
+  - docs/results/heldout-kinematic-first-zoo
+  - docs/results/single-kinematic-cmvae-0.2.0
+  - docs/results/sharp-kinematic-selection
+  - docs/results/val-kinematic-selection
   finetuning:
     description: 'Fine-tuning this entry with the stock lerobot-train --policy.path on fishbot_sharp_train (30 scenes:
       24 sharp 12-gate random tracks, 6 circle starts; 66,195 frames), 1500 steps, against the same policy type
@@ -180,12 +192,12 @@ entries:
       scratch 2/126) and beats scratch everywhere, but it forgets: on the held-out suite it falls from 93.6 % to
       53.3 %, and on the sharp tracks themselves from 95/120 to 34/120, because it now loops left as on the circle.
       Mixing the new data with fishbot_broad_train keeps most of the held-out rate (88.9 %) but no longer learns
-      the circle (3/126); see docs/results.md.'
+      the circle (3/126); see docs/experiments/fine-tuning.md.'
     commands:
-    - python scripts/finetune_experiment.py --entry=cmvae@0.2.0 \
+    - python experiments/finetune/run.py --entry=cmvae@0.2.0 \
     - '  --dataset_root outputs/datasets/fishbot/sharp_train --steps=1500 --suites sharp heldout \'
     - '  --output_dir=outputs/finetune/sharp -- --policy.device=cpu --num_workers=1 --log_freq=100'
-    results: docs/results/finetune-sharp/results.json
+    results: docs/experiments/fine-tuning/finetune-sharp/results.json
     suites:
       sharp:
         before:
@@ -229,7 +241,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 101
-    source: docs/results/paper-kinematic/results.json
+    source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: paper
     motion_mode: dynamic
@@ -240,8 +252,43 @@ entries:
     full_track_successes: 22
     fish: 30
     collisions: 612
-    source: docs/results/paper-dynamic/results.json
+    source: docs/results/paper-dynamic-first-zoo/results.json
     conditions: {}
+  - suite: single
+    motion_mode: kinematic
+    gates_passed: 54
+    gates_total: 180
+    rate: 0.3
+    ci95: [0.2378, 0.3706]
+    full_track_successes: 6
+    fish: 9
+    collisions: 2
+    source: docs/results/single-kinematic-cmvae-0.2.0/results.json
+    conditions:
+      circle:
+        gates_passed: 0
+        gates_total: 126
+        rate: 0.0
+        ci95: [0.0, 0.0296]
+        full_track_successes: 0
+        fish: 3
+        collisions: 2
+      s_curve:
+        gates_passed: 30
+        gates_total: 30
+        rate: 1.0
+        ci95: [0.8865, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+      straight:
+        gates_passed: 24
+        gates_total: 24
+        rate: 1.0
+        ci95: [0.862, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 337
@@ -251,7 +298,7 @@ entries:
     full_track_successes: 29
     fish: 35
     collisions: 11
-    source: docs/results/heldout-kinematic/results.json
+    source: docs/results/heldout-kinematic-first-zoo/results.json
     conditions:
       clear_bright:
         gates_passed: 49
@@ -309,41 +356,6 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 5
-  - suite: single
-    motion_mode: kinematic
-    gates_passed: 54
-    gates_total: 180
-    rate: 0.3
-    ci95: [0.2378, 0.3706]
-    full_track_successes: 6
-    fish: 9
-    collisions: 2
-    source: docs/results/single-kinematic/results.json
-    conditions:
-      circle:
-        gates_passed: 0
-        gates_total: 126
-        rate: 0.0
-        ci95: [0.0, 0.0296]
-        full_track_successes: 0
-        fish: 3
-        collisions: 2
-      s_curve:
-        gates_passed: 30
-        gates_total: 30
-        rate: 1.0
-        ci95: [0.8865, 1.0]
-        full_track_successes: 3
-        fish: 3
-        collisions: 0
-      straight:
-        gates_passed: 24
-        gates_total: 24
-        rate: 1.0
-        ci95: [0.862, 1.0]
-        full_track_successes: 3
-        fish: 3
-        collisions: 0
   - suite: sharp
     motion_mode: kinematic
     gates_passed: 96
@@ -353,7 +365,7 @@ entries:
     full_track_successes: 5
     fish: 13
     collisions: 4
-    source: docs/results/sharp-selection/results.json
+    source: docs/results/sharp-kinematic-selection/results.json
     conditions:
       circle:
         gates_passed: 1
@@ -380,7 +392,7 @@ entries:
     full_track_successes: 72
     fish: 85
     collisions: 40
-    source: docs/results/val2-selection/results.json
+    source: docs/results/val-kinematic-selection/results.json
     conditions:
       clear_bright:
         gates_passed: 50
@@ -448,7 +460,7 @@ entries:
   - [1.115645, 0.039643, -0.181696, 0.093068]
   - [1.144546, -0.00201, 0.140038, 0.016684]
   files:
-    README.md: 8950d5a76ef6e0a5e67ba6a4dc3c5f3c6184bc7884f663f7672eb3a5a5e6c2bc
+    README.md: d67d9376f8f9960fb714cd9bd2129d5ccd260e6d4b13850b068840d3927fc2fe
     config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
     model.safetensors: 14fbfb7800ecbe9b83a6fa456717df9609b2c7d0423c2e39cc95fa18cd4dd587
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -478,14 +490,14 @@ entries:
     steps: 500
     wall_time_s: 197
     commands:
-    - python scripts/train_policy.py --policy_type=cmvae --dataset_root=outputs/datasets/fishbot/broad_train \
-    - '  --dagger_from=policies/cmvae/0.2.0 --dagger_recipe=fishbot_sharp_dagger --dagger_rounds=1 \'
+    - fishbot-train --policy.type=cmvae --dataset.root=outputs/datasets/fishbot/broad_train \
+    - '  --dagger_from=cmvae@0.2.0 --dagger_recipe=fishbot_sharp_dagger --dagger_rounds=1 \'
     - '  --dagger_beta=0.7 --dagger_steps=500 --dagger_lr=1e-4 --save_freq=500 \'
     - '  --output_dir=outputs/train/broad/cmvae_dagger_sharp -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: Recording the round took 216 s (326 s beside other jobs) and training 197 s, on top of 0.2.0's 1456 s;
       the command from scratch gives these exact weights. Chosen on the sharp suite (its own tracks, not the held-out
       suite's) over step 1000 of the same fine-tune, a second DAgger round, learning rate 3e-4, annealing 0.2.0
-      on its own data at 1e-4, and a memory variant (history_steps=[15,5]); see docs/results.md.
+      on its own data at 1e-4, and a memory variant (history_steps=[15,5]); see docs/experiments/dagger-sharp-tracks.md.
   limits:
   - Held-out 94.7 %, short of the 95 % goal; sharp random tracks (curvature 0.09 rad/m, 12 gates) pass 41 of 60
     held-out gates. When the fish leaves a hairpin off the expert's line, the next gate is out of its 80° view and
@@ -493,6 +505,13 @@ entries:
   - The circle started from its centre (the single suite) passes 0 gates, as 0.2.0.
   - Trained in kinematic mode only; dynamic mode passes 74.9 % on the paper suite, against 77.6 % for 0.2.0.
   hub_repo: fishbot/fishbot-cmvae
+  reports:
+  - docs/results/paper-kinematic-cmvae-0.3.0
+  - docs/results/paper-dynamic-cmvae-0.3.0
+  - docs/results/heldout-kinematic-cmvae-0.3.0
+  - docs/results/single-kinematic-cmvae-0.3.0
+  - docs/results/sharp-kinematic-selection
+  - docs/results/val-kinematic-selection
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -503,7 +522,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 105
-    source: docs/results/paper-kinematic-0.3.0/results.json
+    source: docs/results/paper-kinematic-cmvae-0.3.0/results.json
     conditions: {}
   - suite: paper
     motion_mode: dynamic
@@ -514,8 +533,43 @@ entries:
     full_track_successes: 15
     fish: 30
     collisions: 386
-    source: docs/results/paper-dynamic-0.3.0/results.json
+    source: docs/results/paper-dynamic-cmvae-0.3.0/results.json
     conditions: {}
+  - suite: single
+    motion_mode: kinematic
+    gates_passed: 54
+    gates_total: 180
+    rate: 0.3
+    ci95: [0.2378, 0.3706]
+    full_track_successes: 6
+    fish: 9
+    collisions: 0
+    source: docs/results/single-kinematic-cmvae-0.3.0/results.json
+    conditions:
+      circle:
+        gates_passed: 0
+        gates_total: 126
+        rate: 0.0
+        ci95: [0.0, 0.0296]
+        full_track_successes: 0
+        fish: 3
+        collisions: 0
+      s_curve:
+        gates_passed: 30
+        gates_total: 30
+        rate: 1.0
+        ci95: [0.8865, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+      straight:
+        gates_passed: 24
+        gates_total: 24
+        rate: 1.0
+        ci95: [0.862, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 341
@@ -525,7 +579,7 @@ entries:
     full_track_successes: 32
     fish: 35
     collisions: 1
-    source: docs/results/heldout-kinematic-0.3.0/results.json
+    source: docs/results/heldout-kinematic-cmvae-0.3.0/results.json
     conditions:
       clear_bright:
         gates_passed: 50
@@ -583,41 +637,6 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 0
-  - suite: single
-    motion_mode: kinematic
-    gates_passed: 54
-    gates_total: 180
-    rate: 0.3
-    ci95: [0.2378, 0.3706]
-    full_track_successes: 6
-    fish: 9
-    collisions: 0
-    source: docs/results/single-kinematic-0.3.0/results.json
-    conditions:
-      circle:
-        gates_passed: 0
-        gates_total: 126
-        rate: 0.0
-        ci95: [0.0, 0.0296]
-        full_track_successes: 0
-        fish: 3
-        collisions: 0
-      s_curve:
-        gates_passed: 30
-        gates_total: 30
-        rate: 1.0
-        ci95: [0.8865, 1.0]
-        full_track_successes: 3
-        fish: 3
-        collisions: 0
-      straight:
-        gates_passed: 24
-        gates_total: 24
-        rate: 1.0
-        ci95: [0.862, 1.0]
-        full_track_successes: 3
-        fish: 3
-        collisions: 0
   - suite: sharp
     motion_mode: kinematic
     gates_passed: 98
@@ -627,7 +646,7 @@ entries:
     full_track_successes: 7
     fish: 13
     collisions: 2
-    source: docs/results/sharp-selection/results.json
+    source: docs/results/sharp-kinematic-selection/results.json
     conditions:
       circle:
         gates_passed: 0
@@ -654,7 +673,7 @@ entries:
     full_track_successes: 82
     fish: 85
     collisions: 3
-    source: docs/results/val2-selection/results.json
+    source: docs/results/val-kinematic-selection/results.json
     conditions:
       clear_bright:
         gates_passed: 50
@@ -722,7 +741,7 @@ entries:
   - [1.092018, 0.039432, -0.1451, 0.107995]
   - [1.135396, -0.008547, 0.081776, 0.056063]
   files:
-    README.md: cd6972d772ca0fb7a1b960f49f729544bedd52d6ded62d45e091d300f72e610e
+    README.md: 407b0c6267b60e6bb9c0f06259c30c2e703eac702772f680db2585d502638eb3
     config.json: 94c3edb95d5cf5ae50b493ea10598063cfdaed0db7a508bddce75f661ca63e13
     model.safetensors: b2aa8e2bdd4e34cfeec6e26ab2428c613b4384454d9cea6486edd7626ad146b5
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -754,17 +773,17 @@ entries:
     steps: 500
     wall_time_s: 238
     commands:
-    - python scripts/train_policy.py --policy_type=cmvae --dataset_root=outputs/datasets/fishbot/broad_train \
-    - '  --dagger_from=policies/cmvae/0.3.0 --dagger_recipe=fishbot_hairpin_dagger --dagger_rounds=1 \'
-    - '  --dagger_beta=0.7 --dagger_steps=500 --dagger_lr=1e-4 --dagger_keep_stats \'
-    - '  --dagger_merge=outputs/train/broad/cmvae_dagger_sharp/dagger/round-1/data --save_freq=500 \'
+    - fishbot-train --policy.type=cmvae --dataset.root=outputs/datasets/fishbot/broad_train \
+    - '  --dagger_from=cmvae@0.3.0 --dagger_recipe=fishbot_hairpin_dagger --dagger_rounds=1 \'
+    - '  --dagger_beta=0.7 --dagger_steps=500 --dagger_lr=1e-4 --dagger_keep_stats=true \'
+    - '  --dagger_merge=''[outputs/train/broad/cmvae_dagger_sharp/dagger/round-1/data]'' --save_freq=500 \'
     - '  --output_dir=outputs/train/broad/cmvae_dagger_hairpin_mirror \'
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100 --policy.hflip_prob=0.5'
     notes: Trained by this command in 238 s, on top of 0.3.0's; its hairpin round and aggregate were the ones the
       same command without mirroring had recorded (657 s). Chosen on the val suite (906 of 910 gates, best of eleven
       checkpoints) before its one held-out run. The held-out suite had already been run for 0.3.0 and nine other
       candidates, and the mirroring was motivated by a held-out failure, so its 95.0 % is not an untouched estimate
-      (docs/results.md).
+      (docs/experiments/mirroring.md).
   limits:
   - Held-out 95.0 % (342 of 360), one gate above the goal; sharp random tracks pass 42 of 60 held-out gates. When
     the fish leaves a gate off the expert's line, the next gate can lie outside its 80° view, and with nothing in
@@ -772,6 +791,12 @@ entries:
   - The circle started from its centre (the single suite) passes 0 gates, as 0.3.0.
   - Trained in kinematic mode only; dynamic mode passes 90.9 % on the paper suite (0.3.0 74.9 %).
   hub_repo: fishbot/fishbot-cmvae
+  reports:
+  - docs/results/paper-kinematic-cmvae-0.4.0
+  - docs/results/paper-dynamic-cmvae-0.4.0
+  - docs/results/heldout-kinematic-cmvae-0.4.0
+  - docs/results/single-kinematic-cmvae-0.4.0
+  - docs/results/val-kinematic-cmvae-0.4.0
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -782,7 +807,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 135
-    source: docs/results/paper-kinematic-0.4.0/results.json
+    source: docs/results/paper-kinematic-cmvae-0.4.0/results.json
     conditions: {}
   - suite: paper
     motion_mode: dynamic
@@ -793,8 +818,43 @@ entries:
     full_track_successes: 23
     fish: 30
     collisions: 428
-    source: docs/results/paper-dynamic-0.4.0/results.json
+    source: docs/results/paper-dynamic-cmvae-0.4.0/results.json
     conditions: {}
+  - suite: single
+    motion_mode: kinematic
+    gates_passed: 54
+    gates_total: 180
+    rate: 0.3
+    ci95: [0.2378, 0.3706]
+    full_track_successes: 6
+    fish: 9
+    collisions: 0
+    source: docs/results/single-kinematic-cmvae-0.4.0/results.json
+    conditions:
+      circle:
+        gates_passed: 0
+        gates_total: 126
+        rate: 0.0
+        ci95: [0.0, 0.0296]
+        full_track_successes: 0
+        fish: 3
+        collisions: 0
+      s_curve:
+        gates_passed: 30
+        gates_total: 30
+        rate: 1.0
+        ci95: [0.8865, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+      straight:
+        gates_passed: 24
+        gates_total: 24
+        rate: 1.0
+        ci95: [0.862, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 342
@@ -804,7 +864,7 @@ entries:
     full_track_successes: 31
     fish: 35
     collisions: 0
-    source: docs/results/heldout-kinematic-0.4.0/results.json
+    source: docs/results/heldout-kinematic-cmvae-0.4.0/results.json
     conditions:
       clear_bright:
         gates_passed: 50
@@ -862,41 +922,6 @@ entries:
         full_track_successes: 1
         fish: 5
         collisions: 0
-  - suite: single
-    motion_mode: kinematic
-    gates_passed: 54
-    gates_total: 180
-    rate: 0.3
-    ci95: [0.2378, 0.3706]
-    full_track_successes: 6
-    fish: 9
-    collisions: 0
-    source: docs/results/single-kinematic-0.4.0/results.json
-    conditions:
-      circle:
-        gates_passed: 0
-        gates_total: 126
-        rate: 0.0
-        ci95: [0.0, 0.0296]
-        full_track_successes: 0
-        fish: 3
-        collisions: 0
-      s_curve:
-        gates_passed: 30
-        gates_total: 30
-        rate: 1.0
-        ci95: [0.8865, 1.0]
-        full_track_successes: 3
-        fish: 3
-        collisions: 0
-      straight:
-        gates_passed: 24
-        gates_total: 24
-        rate: 1.0
-        ci95: [0.862, 1.0]
-        full_track_successes: 3
-        fish: 3
-        collisions: 0
   - suite: val
     motion_mode: kinematic
     gates_passed: 906
@@ -906,7 +931,7 @@ entries:
     full_track_successes: 84
     fish: 85
     collisions: 0
-    source: docs/results/val-kinematic-0.4.0/results.json
+    source: docs/results/val-kinematic-cmvae-0.4.0/results.json
     conditions:
       clear_bright:
         gates_passed: 50
@@ -974,7 +999,7 @@ entries:
   - [1.108582, 0.032588, -0.121453, 0.119519]
   - [1.105073, -0.001177, 0.089371, 0.04909]
   files:
-    README.md: 63b96d5b83be196891fa4d9012276af6858b8853ed9d376945d49b1b54de99e9
+    README.md: 4b493a1e3c85054e4137410d8ae7cf82b63066be9f91a0a6e0da2ac76aba76ad
     config.json: 2dddcf4c6b7dce974b30aa55a009e5bd88662b323dfd3dbaa3f38a35e24b35e4
     model.safetensors: 95482ad7d5ae674b43a0606573c2893ef967cee37441ae890c950cdeb7741be4
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1001,14 +1026,17 @@ entries:
     steps: 1000
     wall_time_s: 1344
     commands:
-    - python scripts/train_policy.py --policy_type=cmvae --schedule=joint --steps=1000 \
-    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_con \'
+    - fishbot-train --policy.type=cmvae --schedule=joint --steps=1000 \
+    - '  --dataset.root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_con \'
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100 --policy.constrained=true'
     notes: Trained with OMP_NUM_THREADS=1 next to another training run.
   limits:
   - 'Held-out suite: 71.4 %; murky green water (16/50), sharp tracks (23/60) and small gates (34/50) are the failures.'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_con
+  reports:
+  - docs/results/paper-kinematic-first-zoo
+  - docs/results/heldout-kinematic-baselines
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -1019,7 +1047,7 @@ entries:
     full_track_successes: 28
     fish: 30
     collisions: 134
-    source: docs/results/paper-kinematic/results.json
+    source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
     motion_mode: kinematic
@@ -1030,7 +1058,7 @@ entries:
     full_track_successes: 15
     fish: 35
     collisions: 15
-    source: docs/results/heldout-baselines/results.json
+    source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
         gates_passed: 43
@@ -1098,7 +1126,7 @@ entries:
   - [1.160221, 0.087194, -0.021139, 0.101133]
   - [1.14948, -0.011841, 0.170381, 0.039982]
   files:
-    README.md: 82d69e233cf23a9cccdff05153cd007cfe6c18fc18c0fe472c5ab028b169f37b
+    README.md: 816ccc17e96c847135a854aedaa31093c2ee416b8a70268107b5379743c0c860
     config.json: 1e30a4c2845bd93133dd086e35448a4c71e0e2511b04120929dc690dcafe9e1f
     model.safetensors: c3fbb5265c9829b48abbd8793dfaed6d4d8d737f7d5d664e662e0d8eff5b0aae
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1124,8 +1152,8 @@ entries:
     steps: 1000
     wall_time_s: 340
     commands:
-    - python scripts/train_policy.py --policy_type=bc_reg --schedule=joint --steps=1000 \
-    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_reg \'
+    - fishbot-train --policy.type=bc_reg --schedule=joint --steps=1000 \
+    - '  --dataset.root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_reg \'
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: Trained with OMP_NUM_THREADS=1.
   limits:
@@ -1134,6 +1162,9 @@ entries:
   - 'Held-out suite: 54.7 %; it fails in every condition but the large gates (46/50).'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_reg
+  reports:
+  - docs/results/paper-kinematic-first-zoo
+  - docs/results/heldout-kinematic-baselines
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -1144,7 +1175,7 @@ entries:
     full_track_successes: 0
     fish: 30
     collisions: 301
-    source: docs/results/paper-kinematic/results.json
+    source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
     motion_mode: kinematic
@@ -1155,7 +1186,7 @@ entries:
     full_track_successes: 2
     fish: 35
     collisions: 53
-    source: docs/results/heldout-baselines/results.json
+    source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
         gates_passed: 31
@@ -1223,7 +1254,7 @@ entries:
   - [1.160886, 0.050346, -0.099856, 0.078197]
   - [1.168322, -0.002696, 0.105393, 0.04798]
   files:
-    README.md: e6f98d899066f75773236670256a58d74ea2a5bbdb252f693a24952df34fcb77
+    README.md: 9fc38cdf8c5d2b33804c15ebc3baee84599d065da1644536a905f9a89761de49
     config.json: 9030f1d6d734807543e881cc23325b91a7dc069b2668e7dd2fc0ef47537f2a77
     model.safetensors: feb35eda6019fce1309292d4bdd116acd9a486de464eb7b3c6109efecbdf27ff
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1249,14 +1280,17 @@ entries:
     steps: 1000
     wall_time_s: 1336
     commands:
-    - python scripts/train_policy.py --policy_type=bc_img --schedule=joint --steps=1000 \
-    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_img \'
+    - fishbot-train --policy.type=bc_img --schedule=joint --steps=1000 \
+    - '  --dataset.root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_img \'
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: Trained with OMP_NUM_THREADS=1 next to another training run.
   limits:
   - 'Held-out suite: 68.1 %; sharp tracks (17/60), murky green water (19/50) and small gates (26/50) are the failures.'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_img
+  reports:
+  - docs/results/paper-kinematic-first-zoo
+  - docs/results/heldout-kinematic-baselines
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -1267,7 +1301,7 @@ entries:
     full_track_successes: 29
     fish: 30
     collisions: 96
-    source: docs/results/paper-kinematic/results.json
+    source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
     motion_mode: kinematic
@@ -1278,7 +1312,7 @@ entries:
     full_track_successes: 15
     fish: 35
     collisions: 11
-    source: docs/results/heldout-baselines/results.json
+    source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
         gates_passed: 42
@@ -1346,7 +1380,7 @@ entries:
   - [1.170344, 0.044932, -0.018584, 0.068202]
   - [1.173942, -0.007031, 0.167816, 0.021604]
   files:
-    README.md: 8d6d41e2679334583e39efcd406603032a834445b9d130db7ea4e09a79f11940
+    README.md: 28a7e874a1d3b0ff309532c4c659eae55eb8d9bf0d405f42a7c3107051e7f400
     config.json: b0b07631497936b54b7269e5ebed35cb9fde6dc0b226eb1b74ddba54181587b4
     model.safetensors: 49ab8cb0e61af1ef689f71aa00c73fda78b82d6560b04495cfc478fbc54adc33
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1372,8 +1406,8 @@ entries:
     steps: 2000
     wall_time_s: 528
     commands:
-    - python scripts/train_policy.py --policy_type=bc_full --steps=2000 \
-    - '  --dataset_root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_full \'
+    - fishbot-train --policy.type=bc_full --steps=2000 \
+    - '  --dataset.root=outputs/datasets/fishbot/diverse_train --output_dir=outputs/train/diverse/bc_full \'
     - '  -- --policy.device=cpu --num_workers=1 --log_freq=100'
     notes: Trained with OMP_NUM_THREADS=1 next to a benchmark run.
   limits:
@@ -1381,6 +1415,9 @@ entries:
     (42/50) cost the most.'
   - Trained in kinematic mode only.
   hub_repo: fishbot/fishbot-bc_full
+  reports:
+  - docs/results/paper-kinematic-first-zoo
+  - docs/results/heldout-kinematic-baselines
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -1391,7 +1428,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 151
-    source: docs/results/paper-kinematic/results.json
+    source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
     motion_mode: kinematic
@@ -1402,7 +1439,7 @@ entries:
     full_track_successes: 27
     fish: 35
     collisions: 1
-    source: docs/results/heldout-baselines/results.json
+    source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
         gates_passed: 50
@@ -1470,7 +1507,7 @@ entries:
   - [1.098728, 0.164992, -0.12969, 0.088375]
   - [1.177467, 0.010857, 0.113472, 0.083159]
   files:
-    README.md: 27a682f428c6894367d719cd2528ba88ffa9ec7d6953c7ee7c555c12c2c07483
+    README.md: 825f910bb53d05e7898ad034c35443b021d49e0ab78aa4b06d1d3fc14e775819
     config.json: 08494f870ce7257a894445baf545890d0c8add92a1dbf11f49a82d3c510e05b2
     model.safetensors: 44a75cebe782b917029292e93137a9528605ef8c51a5b410636c7979251c2318
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748

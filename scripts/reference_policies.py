@@ -20,11 +20,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-
-import train_policy  # the sibling one-command recipe: its `--` split and shared dataset arguments
-
 from fishbot.recording import recorded_repo_id
+from fishbot.training import dataset_args, split_passthrough
 
 OVERRIDES = {
     "act": ["--policy.pretrained_backbone_weights=null"],
@@ -41,7 +38,7 @@ def update_seconds(policy_type: str, root: Path, repo_id: str, steps: int, extra
             exe,
             f"--policy.type={policy_type}",
             *OVERRIDES.get(policy_type, []),
-            *train_policy.dataset_args(repo_id, root, batch_size=64, save_freq=steps, extra=[]),
+            *dataset_args(repo_id, root, batch_size=64, save_freq=steps, extra=[]),
             "--policy.device=cpu",
             f"--steps={steps}",
             "--log_freq=1",
@@ -61,7 +58,7 @@ def update_seconds(policy_type: str, root: Path, repo_id: str, steps: int, extra
 
 def main(argv: list[str] | None = None) -> None:
     """Measure each type and print its table row."""
-    argv, extra = train_policy.split_passthrough(sys.argv[1:] if argv is None else argv)
+    argv, extra = split_passthrough(sys.argv[1:] if argv is None else argv)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--dataset_root", required=True)
     p.add_argument("--policy_types", nargs="+", default=["act", "diffusion"])

@@ -11,7 +11,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
-DOCS = sorted((REPO / "docs").glob("*.md"))
+DOCS = sorted([*(REPO / "docs").glob("*.md"), *(REPO / "docs" / "experiments").glob("*.md")])
 GENERATED = re.compile(r"<!-- generated-by: (.+?) -->(.*?)<!-- end -->", re.S)
 
 
@@ -45,7 +45,7 @@ def test_measured_tables_name_a_command_of_this_repo(page):
     assert text.count("<!-- generated-by:") == len(GENERATED.findall(text)), "an unclosed generated block"
     console = set(re.findall(r"^(fishbot-[\w-]+) = ", (REPO / "pyproject.toml").read_text(), re.M))
     for command, body in GENERATED.findall(text):
-        script = re.search(r"(scripts/\S+\.py)", command)
+        script = re.search(r"((?:scripts|experiments)/\S+\.py)", command)
         tool = re.match(r"(fishbot-[\w-]+)", command)
         named = (script and (REPO / script.group(1)).is_file()) or (tool and tool.group(1) in console)
         assert named, f"{page.name}: {command!r} is neither a repo script nor a fishbot console script"

@@ -5,6 +5,8 @@ import importlib.metadata
 import subprocess
 import sys
 
+import pytest
+
 from fishbot.policies import POLICY_TYPES
 
 
@@ -13,6 +15,7 @@ def test_distribution_name_is_discoverable():
     assert name == "lerobot_policy_fishbot"  # underscores: LeRobot imports the literal name
 
 
+@pytest.mark.slow  # a fresh interpreter importing LeRobot: ~12 s on 2 busy cores
 def test_register_third_party_plugins_registers_env_and_policy():
     code = (
         "from lerobot.envs.configs import EnvConfig\n"

@@ -27,23 +27,10 @@ from fishbot.benchmark.batch import SchoolBatch
 from fishbot.benchmark.suites import Condition, Suite
 from fishbot.benchmark.trial import EpisodeRecorder, fish_results
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-from fishbot.policies.checkpoint import checkpoint_fingerprint, checkpoint_kind
-from fishbot.rollout import Actor, Command, ExpertActor, PolicyActor, Step, rollout
-
-EXPERT = "expert"
-"""Strategy name of the privileged gate expert."""
-
-DISPLAY_NAMES = {
-    "cmvae": "BC_unc",
-    "bc_con": "BC_con",
-    "bc_reg": "BC_reg",
-    "bc_img": "BC_img",
-    "bc_full": "BC_full",
-    "act": "ACT",
-    "diffusion": "Diffusion",
-    EXPERT: "Expert",
-}
-"""The paper's names of the policy types (``cmvae`` with ``constrained=true`` is BC_con)."""
+from fishbot.policies.checkpoint import CheckpointError, checkpoint_fingerprint, checkpoint_kind
+from fishbot.policies.strategy import EXPERT, strategy_name
+from fishbot.rollout import Actor, Command, ExpertActor, Step, load_policy_actor, rollout
+from fishbot.zoo.registry import ZooError
 
 TRAJECTORY_STRIDE = 2
 """Trial files keep every 2nd position of each fish path (plots only need the shape)."""
@@ -99,10 +86,10 @@ def make_strategies(
                 f"{path} was trained on {w}x{h} FPV images but the benchmark renders "
                 f"{fpv_width}x{fpv_height}; pass --fpv_width={w} --fpv_height={h}"
             )
-        name = labels[i] if labels else DISPLAY_NAMES.get(kind, kind)
+        name = labels[i] if labels else strategy_name(kind)
         out.append(Strategy(name, kind, str(path), checkpoint_fingerprint(path)))
     if expert:
-        out.append(Strategy(DISPLAY_NAMES[EXPERT], EXPERT, None, EXPERT))
+        out.append(Strategy(strategy_name(EXPERT), EXPERT, None, EXPERT))
     if not labels:  # number repeated kinds: BC_unc, BC_unc#2
         seen: dict[str, int] = {}
         for i, s in enumerate(out):
@@ -285,7 +272,6 @@ class TrialRunner:
         self.fpv_height = fpv_height
         self.device = device
         self.time_env = time_env
-        self._actors: dict[str, Actor] = {}
 
     def env(
         self, condition: Condition, trial: int, *, pixels: bool, gate_pose: bool = False
@@ -302,12 +288,13 @@ class TrialRunner:
             The school env.
         """
         return FishSchoolVectorEnv(
-            **condition.trial_env_kwargs(trial),
-            motion_mode=self.motion_mode,
-            fpv_width=self.fpv_width,
-            fpv_height=self.fpv_height,
-            observe_fpv=pixels,
-            observe_gate_pose=gate_pose,
+            config=condition.trial_config(trial).replace(
+                motion_mode=self.motion_mode,
+                fpv_width=self.fpv_width,
+                fpv_height=self.fpv_height,
+                observe_fpv=pixels,
+                observe_gate_pose=gate_pose,
+            )
         )
 
     def actor(self, strategy: Strategy, env: FishSchoolVectorEnv) -> Actor:
@@ -334,16 +321,14 @@ class TrialRunner:
         """
         if strategy.path is None:
             return None
-        if strategy.name not in self._actors:
-            from fishbot.envs.configs import FishbotEnv
-
-            env_cfg = FishbotEnv(fpv_width=self.fpv_width, fpv_height=self.fpv_height)
-            try:
-                actor = PolicyActor.from_pretrained(strategy.path, env_cfg, device=self.device)
-            except Exception as e:  # any failure to load is the checkpoint's: say which and why
-                raise ValueError(f"{strategy.path} does not load as a LeRobot policy: {e}") from e
-            self._actors[strategy.name] = actor
-        return self._actors[strategy.name]
+        try:
+            return load_policy_actor(
+                strategy.path, fpv_width=self.fpv_width, fpv_height=self.fpv_height, device=self.device
+            )
+        except (CheckpointError, ZooError):
+            raise  # a refused checkpoint: already one sentence
+        except Exception as e:  # any failure to load is the checkpoint's: say which and why
+            raise ValueError(f"{strategy.path} does not load as a LeRobot policy: {e}") from e
 
     def run(self, strategy: Strategy, condition: Condition, trials: tuple[int, ...]) -> list[dict[str, Any]]:
         """Run the trials of one chunk together and return one record per trial.

@@ -1,7 +1,7 @@
 """Benchmark suites: named lists of conditions, read from the one suite file ``suites.yaml``.
 
 A :class:`Condition` is one scene family (task, school size, water) run for a number of seeded trials;
-:meth:`Condition.trial_env_kwargs` gives the exact ``FishSchoolVectorEnv`` arguments of trial ``k``.
+:meth:`Condition.trial_config` gives the exact env options (``SchoolConfig``) of trial ``k``.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from typing import Any
 import yaml
 
 from fishbot.envs.randomization import Randomization
+from fishbot.envs.school import SchoolConfig
 from fishbot.tracks import TrackSpec, get_track_spec
 
 SUITE_FILE = "suites.yaml"
@@ -67,17 +68,15 @@ class Condition:
         ranges: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in self.water.items()}
         return Randomization(**ranges)
 
-    def trial_env_kwargs(self, trial: int) -> dict[str, Any]:
-        """``FishSchoolVectorEnv`` keyword arguments of trial ``trial`` (observations and render aside)."""
-        kwargs: dict[str, Any] = {
-            "n_fish": self.n_fish,
-            "task": self.track_spec(trial),
-            "randomize": self.water is not None or self.start_jitter,
-            "randomization": self.randomization(),
-        }
-        if self.episode_length is not None:
-            kwargs["max_episode_steps"] = self.episode_length
-        return kwargs
+    def trial_config(self, trial: int) -> SchoolConfig:
+        """The env options of trial ``trial`` (motion mode, observations and image size at their defaults)."""
+        return SchoolConfig(
+            n_fish=self.n_fish,
+            task=self.track_spec(trial),
+            randomize=self.water is not None or self.start_jitter,
+            randomization=self.randomization(),
+            max_episode_steps=self.episode_length,
+        )
 
 
 @dataclass(frozen=True)

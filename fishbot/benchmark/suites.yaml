@@ -81,7 +81,7 @@ heldout:
       trials: 5
       seed: 970000
 
-# The zoo's fine-tuning experiment (scripts/finetune_experiment.py): the two families cmvae 0.2.0 flies
+# The zoo's fine-tuning experiment (experiments/finetune/run.py): the two families cmvae 0.2.0 flies
 # worst, with track seeds of their own (not the held-out suite's).
 sharp:
   description: >-

@@ -30,12 +30,12 @@ from tqdm import tqdm
 
 from fishbot import viz
 from fishbot.benchmark.report import PAPER_TABLE1, metrics, table_header, table_row
-from fishbot.benchmark.runner import DISPLAY_NAMES, EXPERT
 from fishbot.benchmark.suites import get_suite
 from fishbot.benchmark.trial import EpisodeRecorder, FishResult, fish_results
 from fishbot.cli.common import check_output_dir, check_positive, parse_config, run_main
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.policies.checkpoint import checkpoint_kind
+from fishbot.policies.strategy import EXPERT, strategy_name
 from fishbot.rollout import Actor, ExpertActor, Step, rollout
 
 VIEWS = ("map", "overview", "chase")
@@ -91,11 +91,11 @@ def resolve_pilot(policy: str) -> Pilot:
     from fishbot.zoo.registry import Registry
 
     if policy == EXPERT:
-        return Pilot(None, DISPLAY_NAMES[EXPERT], DISPLAY_NAMES[EXPERT])
+        return Pilot(None, strategy_name(EXPERT), strategy_name(EXPERT))
     if Path(policy).exists() or "/" in policy or policy.startswith("."):
         # A path, not a zoo name: say what is wrong with the folder, not "no zoo entry named ...".
         kind, _ = checkpoint_kind(Path(policy))
-        strategy = DISPLAY_NAMES.get(kind, kind)
+        strategy = strategy_name(kind)
         return Pilot(Path(policy), strategy, f"{strategy} ({policy})")
     registry = Registry.load()
     entry = registry.resolve(policy)
@@ -114,10 +114,9 @@ def make_actor(pilot: Pilot, env: FishSchoolVectorEnv) -> Actor:
     """
     if pilot.folder is None:
         return ExpertActor.for_env(env)
-    from fishbot.envs.configs import FishbotEnv
-    from fishbot.rollout import PolicyActor
+    from fishbot.rollout import load_policy_actor
 
-    actor = PolicyActor.from_pretrained(pilot.folder, FishbotEnv(), device="cpu")
+    actor = load_policy_actor(pilot.folder)
     actor.name = pilot.name
     return actor
 

@@ -11,6 +11,7 @@ flags given next to it override it.
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from fishbot.cli.common import USAGE_EXIT, one_line, parse_config
 from fishbot.logs import quiet_third_party_logs
@@ -19,7 +20,12 @@ from fishbot.recording.configuration import RecordConfig
 
 
 def parse_args(argv: list[str]) -> RecordConfig:
-    """Parse the CLI (``--recipe`` becomes draccus's ``--config_path``)."""
+    """Parse the CLI.
+
+    ``--recipe`` becomes draccus's ``--config_path``. ``--policy.path`` (spelled as in ``lerobot-eval``
+    and ``fishbot-benchmark``; ``--policy_path`` is the same field) takes a checkpoint folder or a zoo
+    entry ``NAME@VERSION``, which is resolved to its hash-checked folder.
+    """
     args, recipe = [], None
     it = iter(argv)
     for a in it:
@@ -27,11 +33,21 @@ def parse_args(argv: list[str]) -> RecordConfig:
             recipe = a.split("=", 1)[1]
         elif a == "--recipe":
             recipe = next(it, None)
+        elif a.startswith("--policy.path="):
+            args.append("--policy_path=" + a.split("=", 1)[1])
+        elif a == "--policy.path":
+            args.append("--policy_path=" + (next(it, None) or ""))
         else:
             args.append(a)
     if recipe:
         args = [f"--config_path={recipe_path(recipe)}", *args]
-    return parse_config(RecordConfig, args)
+    config = parse_config(RecordConfig, args)
+    if config.policy_path and not Path(config.policy_path).exists() and "/" not in config.policy_path:
+        from fishbot.zoo.registry import Registry
+
+        registry = Registry.load()
+        config.policy_path = str(registry.require_local(registry.resolve(config.policy_path)))
+    return config
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,9 +8,12 @@ Examples::
     lerobot-eval --policy.path=$(fishbot-zoo path cmvae@0.4.0) --env.type=fishbot ...
     fishbot-zoo pull cmvae@0.4.0           # outside a clone: download into the cache, verified
     fishbot-zoo push cmvae@0.4.0           # maintainers: one Hub repo per name, a tag per version
+    fishbot-zoo update                     # maintainers: scores, hashes, actions; cards, index, results.md
+    fishbot-zoo reproduce --suites paper heldout   # re-run the benchmark, each card's rate beside it
 
 Any request that cannot be served prints one sentence on stderr and exits with status 2; ``verify``
-exits with 1 when an entry fails its checks.
+exits with 1 when an entry fails its checks, ``reproduce`` when a measured rate leaves its card's
+95 % interval.
 """
 
 from __future__ import annotations
@@ -22,7 +25,10 @@ from typing import NoReturn
 
 from fishbot.benchmark.report import ci_text, pct
 from fishbot.cli.common import fail, run_main
-from fishbot.zoo.registry import Registry, ZooEntry, ZooError
+from fishbot.zoo.registry import CLONE_ZOO_DIR, Registry, ZooEntry, ZooError
+
+REPO = CLONE_ZOO_DIR.parent
+"""The clone's root: the registry's report paths are relative to it."""
 
 
 def _pct(entry: ZooEntry, suite: str) -> str:
@@ -31,12 +37,16 @@ def _pct(entry: ZooEntry, suite: str) -> str:
 
 
 def cmd_list(registry: Registry, a: argparse.Namespace) -> int:
-    """Print one line per entry."""
-    rows = [("entry", "strategy", "type", "paper", "heldout", "here")]
-    for e in registry.sorted_entries():
+    """Print one line per entry, a column per suite (kinematic) some entry has a score on."""
+    from fishbot.zoo.cards import suites_scored
+
+    entries = registry.sorted_entries()
+    columns = suites_scored(entries)
+    rows = [("entry", "strategy", "type", *columns, "here")]
+    for e in entries:
         where = registry.local_path(e, a.cache_dir)
         here = "clone" if where == registry.folder(e) else "cache" if where else "hub only"
-        rows.append((e.ref, e.strategy, e.policy_type, _pct(e, "paper"), _pct(e, "heldout"), here))
+        rows.append((e.ref, e.strategy, e.policy_type, *(_pct(e, s) for s in columns), here))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
@@ -119,6 +129,25 @@ def cmd_push(registry: Registry, a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_update(registry: Registry, a: argparse.Namespace) -> int:
+    """Fill in the measured fields; write the cards, the index and the results page."""
+    from fishbot.zoo.update import update
+
+    page = None if a.no_results_page else a.results_page
+    update(registry.zoo_dir, a.repo, reference_frames_from=a.reference_frames_from, results_page=page)
+    return 0
+
+
+def cmd_reproduce(registry: Registry, a: argparse.Namespace) -> int:
+    """Re-run the benchmark for entries; print card and measured counts; 1 if one leaves its interval."""
+    from fishbot.zoo.reproduce import reproduce
+
+    entries = [registry.resolve(r) for r in a.entries] if a.entries else list(registry.entries)
+    rows, ok = reproduce(registry, entries, a.suites, a.motion_mode, a.output_dir, a.cache_dir)
+    print("\n".join(rows))
+    return 0 if ok else 1
+
+
 class _OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage error is the one line ``fishbot-zoo: error: ...`` (exit 2), as elsewhere."""
 
@@ -157,6 +186,32 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("ref")
     q.add_argument("--private", action="store_true")
     q.set_defaults(fn=cmd_push)
+    from fishbot.zoo import reproduce, update
+
+    q = sub.add_parser(
+        "update",
+        help="maintainers: fill in scores, hashes, reference actions; write cards, index, results page",
+        description=update.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    q.add_argument("--repo", type=Path, default=REPO, help="root the registry's report paths start from")
+    q.add_argument("--reference_frames_from", type=Path, default=None, help="(re)cut the reference frames")
+    q.add_argument(
+        "--results_page", type=Path, default=REPO / "docs" / "results.md", help="page of the suite tables"
+    )
+    q.add_argument("--no_results_page", action="store_true", help="leave the results page alone")
+    q.set_defaults(fn=cmd_update)
+    q = sub.add_parser(
+        "reproduce",
+        help="re-run the benchmark for entries and print each card's rate beside the new run's",
+        description=reproduce.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    q.add_argument("--entries", nargs="*", default=None, help="NAME@VERSION (default: every entry)")
+    q.add_argument("--suites", nargs="*", default=["paper"], help="suites (default: paper)")
+    q.add_argument("--motion_mode", default="kinematic")
+    q.add_argument("--output_dir", type=Path, default=Path("outputs/zoo_reproduce"))
+    q.set_defaults(fn=cmd_reproduce)
     return p
 
 

@@ -10,6 +10,7 @@ from lerobot.envs.configs import EnvConfig
 
 from fishbot import schema
 from fishbot.envs.fish_gates_v0 import ENV_ID, FishSchoolVectorEnv
+from fishbot.envs.school import SchoolConfig
 from fishbot.tracks import DEFAULT_TRACK
 
 
@@ -87,23 +88,25 @@ class FishbotEnv(EnvConfig):
         """The gymnasium id LeRobot makes (``fishbot/FishGates-v0``)."""
         return ENV_ID
 
+    def school_config(self) -> SchoolConfig:
+        """The env options these flags select (``fps`` is the control rate, ``episode_length`` the limit)."""
+        return SchoolConfig(
+            task=self.task or DEFAULT_TRACK,
+            n_fish=self.n_fish,
+            motion_mode=self.motion_mode,
+            fpv_width=self.fpv_width,
+            fpv_height=self.fpv_height,
+            randomize=self.randomize,
+            observe_gate_pose=self.observe_gate_pose,
+            control_dt=1.0 / self.fps,
+            max_episode_steps=self.episode_length,
+        )
+
     @property
     def env_kwargs(self) -> dict:
-        """Arguments of FishGatesEnv / FishSchoolVectorEnv."""
-        kwargs = {
-            "task": self.task,
-            "motion_mode": self.motion_mode,
-            "fpv_width": self.fpv_width,
-            "fpv_height": self.fpv_height,
-            "randomize": self.randomize,
-            "observe_gate_pose": self.observe_gate_pose,
-            "control_dt": 1.0 / self.fps,
-            "render_mode": "rgb_array",
-            "render_camera": self.render_camera,
-        }
-        if self.episode_length is not None:
-            kwargs["max_episode_steps"] = self.episode_length
-        return kwargs
+        """Arguments of FishGatesEnv / FishSchoolVectorEnv: the options and the eval videos' camera."""
+        camera = self.render_camera
+        return {"config": self.school_config(), "render_mode": "rgb_array", "render_camera": camera}
 
     @property
     def gym_kwargs(self) -> dict:
@@ -115,5 +118,5 @@ class FishbotEnv(EnvConfig):
     ) -> dict[str, dict[int, gym.vector.VectorEnv]]:
         """One shared-simulation school for ``n_fish > 1``; LeRobot's vector env of single fish otherwise."""
         if self.n_fish > 1:
-            return {self.type: {0: FishSchoolVectorEnv(n_fish=self.n_fish, **self.env_kwargs)}}
+            return {self.type: {0: FishSchoolVectorEnv(**self.env_kwargs)}}
         return super().create_envs(n_envs, use_async_envs)

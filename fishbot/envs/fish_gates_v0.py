@@ -11,25 +11,18 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from fishbot import schema
-from fishbot.envs.randomization import Randomization
-from fishbot.envs.school import FishSchool
+from fishbot.envs.school import FishSchool, SchoolConfig
 from fishbot.envs.spaces import build_observation, single_spaces, validate_action
-from fishbot.envs.task import TaskParams
-from fishbot.sim.scene import SceneConfig
-from fishbot.tracks import DEFAULT_TRACK, TrackSpec
 
 ENV_ID = "fishbot/FishGates-v0"
 RENDER_CAMERAS = ("chase", "overview")
 DEFAULT_SCHOOL_SIZE = 3
 """Fish in a school when neither ``n_fish`` nor ``num_envs`` is given (the paper's multi-fish runs)."""
-WRAPPER_ARGS = ("render_mode", "render_camera", "n_fish", "num_envs")
-"""Constructor arguments of the wrappers that are theirs; every other one is :class:`FishSchool`'s."""
 
 
-def _make_school(init_kwargs: dict[str, Any], n_fish: int) -> FishSchool:
-    """The simulation of a wrapper's constructor arguments."""
-    return FishSchool(n_fish=n_fish, **{k: v for k, v in init_kwargs.items() if k not in WRAPPER_ARGS})
+def _school_config(config: SchoolConfig | None, options: dict[str, Any]) -> SchoolConfig:
+    """The wrapper's :class:`SchoolConfig`: ``config`` (default: the field defaults) with ``options``."""
+    return (config or SchoolConfig()).replace(**options)
 
 
 def _check_render_args(render_mode: str | None, render_camera: str) -> None:
@@ -88,7 +81,10 @@ class FishGatesEnv(gym.Env):
     ``reward_collision``; at reset also ``randomization`` (the drawn values) when enabled.
 
     ## Arguments
-    All keyword-only.
+    All keyword-only: ``config``, a :class:`~fishbot.envs.school.SchoolConfig` (default: its field
+    defaults), and any of its fields as keyword arguments, which replace the config's (so
+    ``gym.make("fishbot/FishGates-v0", task="circle")`` works); plus the wrapper's own
+    ``render_mode`` and ``render_camera``. The fields:
 
     * ``task``: track name (``fishbot.tracks.TRACKS``) or a ``TrackSpec``. Default ``noisy_s_curve``.
     * ``motion_mode``: ``"kinematic"`` (default) or ``"dynamic"``.
@@ -119,33 +115,25 @@ class FishGatesEnv(gym.Env):
     def __init__(
         self,
         *,
-        task: str | TrackSpec = DEFAULT_TRACK,
-        motion_mode: str = "kinematic",
-        fpv_width: int = schema.FPV_WIDTH,
-        fpv_height: int = schema.FPV_HEIGHT,
-        observe_fpv: bool = True,
-        observe_gate_pose: bool = False,
-        randomize: bool = False,
-        randomization: Randomization | None = None,
-        gate_width: float | None = None,
-        gate_height: float | None = None,
-        control_dt: float = 0.1,
-        substeps: int = 10,
-        max_episode_steps: int | None = None,
-        task_params: TaskParams | None = None,
-        scene: SceneConfig | None = None,
+        config: SchoolConfig | None = None,
         render_mode: str | None = None,
         render_camera: str = "chase",
-        n_fish: int = 1,
+        **options: Any,
     ):
         # Every argument, for pickling: GL contexts cannot be pickled, so a copy is rebuilt from them.
-        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        self._init_kwargs: dict[str, Any] = {
+            "config": config,
+            "render_mode": render_mode,
+            "render_camera": render_camera,
+        }
+        self._init_kwargs |= options
         _check_render_args(render_mode, render_camera)
-        if n_fish != 1:
+        school_config = _school_config(config, options)
+        if school_config.n_fish != 1:
             raise ValueError(
                 "FishGatesEnv is single-fish; use FishSchoolVectorEnv (gym.make_vec) for n_fish > 1"
             )
-        self.school = _make_school(self._init_kwargs, n_fish=1)
+        self.school = FishSchool(school_config)
         self.render_mode = render_mode
         self.render_camera = render_camera
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.school.control_dt)}
@@ -213,17 +201,16 @@ class FishSchoolVectorEnv(VectorEnv):
     ``reset(seed=[...])`` seeds the scene from the first seed.
 
     ## Arguments
-    All keyword-only.
+    All keyword-only, as on :class:`FishGatesEnv` (``config`` and its fields as keyword arguments,
+    ``render_mode``, ``render_camera``), plus:
 
-    * ``n_fish``: number of fish, the ``num_envs`` of this vector env (default: ``num_envs`` when
-      given, else 3).
+    * ``n_fish``: number of fish, the ``num_envs`` of this vector env (default: the config's when a
+      ``config`` is given, else ``num_envs`` when given, else 3).
     * ``num_envs``: the fish count when ``n_fish`` is not given, so ``gym.make_vec(..., num_envs=N)``
       swims N fish.
 
-    Every other argument is as on :class:`FishGatesEnv`: ``task``, ``motion_mode``, ``fpv_width``,
-    ``fpv_height``, ``observe_fpv``, ``observe_gate_pose``, ``randomize``, ``randomization``,
-    ``gate_width``, ``gate_height``, ``control_dt``, ``substeps``, ``max_episode_steps``,
-    ``task_params``, ``scene``, ``render_mode``, ``render_camera``.
+    The other fields are those of :class:`~fishbot.envs.school.SchoolConfig`, documented there and on
+    :class:`FishGatesEnv`.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.DISABLED}  # noqa: RUF012
@@ -231,31 +218,25 @@ class FishSchoolVectorEnv(VectorEnv):
     def __init__(
         self,
         *,
-        n_fish: int | None = None,
-        task: str | TrackSpec = DEFAULT_TRACK,
-        motion_mode: str = "kinematic",
-        fpv_width: int = schema.FPV_WIDTH,
-        fpv_height: int = schema.FPV_HEIGHT,
-        observe_fpv: bool = True,
-        observe_gate_pose: bool = False,
-        randomize: bool = False,
-        randomization: Randomization | None = None,
-        gate_width: float | None = None,
-        gate_height: float | None = None,
-        control_dt: float = 0.1,
-        substeps: int = 10,
-        max_episode_steps: int | None = None,
-        task_params: TaskParams | None = None,
-        scene: SceneConfig | None = None,
+        config: SchoolConfig | None = None,
         render_mode: str | None = None,
         render_camera: str = "chase",
         num_envs: int | None = None,
+        **options: Any,
     ):
         # Every argument, for pickling: GL contexts cannot be pickled, so a copy is rebuilt from them.
-        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        self._init_kwargs: dict[str, Any] = {
+            "config": config,
+            "render_mode": render_mode,
+            "render_camera": render_camera,
+        }
+        self._init_kwargs |= {"num_envs": num_envs, **options}
         _check_render_args(render_mode, render_camera)
-        fish = n_fish if n_fish is not None else num_envs if num_envs is not None else DEFAULT_SCHOOL_SIZE
-        self.school = _make_school(self._init_kwargs, n_fish=fish)
+        if options.get("n_fish") is None:
+            options.pop("n_fish", None)
+            if config is None:
+                options["n_fish"] = num_envs if num_envs is not None else DEFAULT_SCHOOL_SIZE
+        self.school = FishSchool(_school_config(config, options))
         self.num_envs = self.school.n_fish
         self.render_mode = render_mode
         self.render_camera = render_camera

@@ -9,8 +9,10 @@ wrappers in :mod:`fishbot.envs.fish_gates_v0` (one fish as a ``gym.Env``, N fish
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -24,7 +26,64 @@ from fishbot.sim.motion import MOTION_MODES, make_motion
 from fishbot.sim.physics import FishPhysics
 from fishbot.tracks import DEFAULT_TRACK, GateSize, TrackSpec, build_track, get_track_spec, with_gate_size
 
-__all__ = ["MOTION_MODES", "FishSchool", "Randomization"]
+__all__ = ["MOTION_MODES", "FishSchool", "Randomization", "SchoolConfig"]
+
+
+@dataclass(frozen=True)
+class SchoolConfig:
+    """Every option of a fish-school simulation: the one place an env option is declared.
+
+    :class:`FishSchool`, both gymnasium wrappers (:class:`~fishbot.envs.fish_gates_v0.FishGatesEnv`,
+    :class:`~fishbot.envs.fish_gates_v0.FishSchoolVectorEnv`, also through ``gym.make`` keyword
+    arguments) and LeRobot's ``--env.type=fishbot`` (:meth:`fishbot.envs.configs.FishbotEnv.school_config`)
+    take one of these; a new option is a field here, read by :class:`FishSchool`.
+    """
+
+    task: str | TrackSpec = DEFAULT_TRACK
+    """Track name (``fishbot.tracks.TRACKS``, ``random:<seed>,...``, ``<file>.json``) or a ``TrackSpec``."""
+    n_fish: int = 1
+    """Number of fish (>= 1)."""
+    motion_mode: str = "kinematic"
+    """``"kinematic"`` (the paper's Eq. 1-5) or ``"dynamic"`` (MuJoCo rigid body + motion controller)."""
+    fpv_width: int = schema.FPV_WIDTH
+    """FPV image width (pixels)."""
+    fpv_height: int = schema.FPV_HEIGHT
+    """FPV image height (pixels)."""
+    observe_fpv: bool = True
+    """The observation includes the FPV image (False: a fast state-only env)."""
+    observe_gate_pose: bool = False
+    """The observation includes the privileged gate-pose label."""
+    randomize: bool = False
+    """Draw ``randomization`` (water, fog, light, gate colour, start pose) at every reset."""
+    randomization: Randomization | None = None
+    """The randomisation ranges (default :class:`Randomization`)."""
+    gate_width: float | None = None
+    """Opening width override (m)."""
+    gate_height: float | None = None
+    """Opening height override (m)."""
+    control_dt: float = 0.1
+    """Control period (s), in (0, 1]."""
+    substeps: int = 10
+    """Physics steps per control step."""
+    max_episode_steps: int | None = None
+    """Time limit in steps (default: the path length at 0.4 m/s plus 20 s)."""
+    task_params: TaskParams | None = None
+    """The episode rules (default :class:`TaskParams`)."""
+    scene: sc.SceneConfig | None = None
+    """Look and sensors (its FPV size and timestep are replaced by the fields above)."""
+
+    def replace(self, **options: Any) -> SchoolConfig:
+        """A copy with ``options`` changed.
+
+        Raises:
+            TypeError: an option that is not a field (the message lists the fields).
+        """
+        unknown = sorted(set(options) - {f.name for f in fields(self)})
+        if unknown:
+            raise TypeError(
+                f"unknown env option(s) {unknown}; the options are {[f.name for f in fields(self)]}"
+            )
+        return dataclasses.replace(self, **options) if options else self
 
 
 class FishSchool:
@@ -33,44 +92,20 @@ class FishSchool:
     The wrappers' user documentation is on :class:`fishbot.envs.fish_gates_v0.FishGatesEnv`.
 
     Args:
-        task: track name (``fishbot.tracks.TRACKS``) or a ``TrackSpec``.
-        n_fish: number of fish (>= 1).
-        motion_mode: ``"kinematic"`` or ``"dynamic"`` (:data:`fishbot.sim.motion.MOTION_MODES`).
-        fpv_width: FPV image width (pixels).
-        fpv_height: FPV image height (pixels).
-        observe_fpv: the observation includes the FPV image.
-        observe_gate_pose: the observation includes the gate-pose label.
-        randomize: draw ``randomization`` at every reset.
-        randomization: the randomisation ranges (default :class:`Randomization`).
-        gate_width: opening width override (m).
-        gate_height: opening height override (m).
-        control_dt: control period (s), in (0, 1].
-        substeps: physics steps per control step.
-        max_episode_steps: time limit in steps (default: the path length at 0.4 m/s plus 20 s).
-        task_params: the episode rules (default :class:`TaskParams`).
-        scene: look and sensors (its FPV size and timestep are replaced by the arguments above).
+        config: every option (:class:`SchoolConfig`); default: its field defaults.
+        **options: fields of :class:`SchoolConfig` that replace the config's.
     """
 
-    def __init__(
-        self,
-        *,
-        task: str | TrackSpec = DEFAULT_TRACK,
-        n_fish: int = 1,
-        motion_mode: str = "kinematic",
-        fpv_width: int = schema.FPV_WIDTH,
-        fpv_height: int = schema.FPV_HEIGHT,
-        observe_fpv: bool = True,
-        observe_gate_pose: bool = False,
-        randomize: bool = False,
-        randomization: Randomization | None = None,
-        gate_width: float | None = None,
-        gate_height: float | None = None,
-        control_dt: float = 0.1,
-        substeps: int = 10,
-        max_episode_steps: int | None = None,
-        task_params: TaskParams | None = None,
-        scene: sc.SceneConfig | None = None,
-    ):
+    def __init__(self, config: SchoolConfig | None = None, **options: Any):
+        config = (config or SchoolConfig()).replace(**options)
+        self.config = config
+        task, n_fish, motion_mode = config.task, config.n_fish, config.motion_mode
+        gate_width, gate_height = config.gate_width, config.gate_height
+        control_dt, substeps, max_episode_steps = config.control_dt, config.substeps, config.max_episode_steps
+        observe_fpv, observe_gate_pose = config.observe_fpv, config.observe_gate_pose
+        randomize, randomization = config.randomize, config.randomization
+        task_params, scene = config.task_params, config.scene
+        fpv_width, fpv_height = config.fpv_width, config.fpv_height
         spec = get_track_spec(task) if isinstance(task, str) else task
         if not isinstance(spec, TrackSpec):
             raise TypeError(f"task must be a track name or a TrackSpec, got {type(task).__name__}")

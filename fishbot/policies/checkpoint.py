@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from fishbot.policies.strategy import policy_kind
 from fishbot.zoo.registry import ZooEntry, check_zoo_folder
 
 WEIGHTS_FILE = "model.safetensors"
@@ -130,11 +131,9 @@ def checkpoint_kind(path: Path) -> tuple[str, dict[str, Any]]:
     config_file = path / "config.json"
     try:
         config = json.loads(config_file.read_text())
-        kind = str(config["type"])
-    except (json.JSONDecodeError, KeyError, TypeError) as e:
+        kind = policy_kind(config)
+    except (json.JSONDecodeError, KeyError, TypeError, AttributeError) as e:
         raise CheckpointError(f"{config_file} is not a LeRobot policy config ({e})") from None
-    if kind == "cmvae" and config.get("constrained"):
-        kind = "bc_con"
     return kind, config
 
 

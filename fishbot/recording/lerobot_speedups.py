@@ -2,7 +2,7 @@
 
 Profiled on 64×64 frames on a 2-core CPU, LeRobot's ``save_episode`` spent ≈0.8 ms per frame
 in ``embed_images`` (a row-by-row ``datasets.map``) and ≈0.45 ms in ``get_task_index`` (a pandas
-lookup per frame); ``scripts/benchmark_recording.py`` prints the writing cost with and without them.
+lookup per frame); ``scripts/speed_recording.py`` prints the writing cost with and without them.
 
 * ``embed_images`` only embeds ``datasets.Image`` columns; a dataset whose camera is stored as
   ``video`` has none, so skipping it there returns the identical table.

@@ -47,6 +47,7 @@ from tqdm import tqdm
 
 from fishbot import __version__, schema
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
+from fishbot.envs.school import SchoolConfig
 from fishbot.expert.gate_expert import EXPERT_VERSION
 from fishbot.logs import quiet_third_party_logs
 from fishbot.policies.checkpoint import checkpoint_fingerprint
@@ -54,7 +55,7 @@ from fishbot.recording import FISHBOT_META
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.lerobot_speedups import fast_episode_writes
 from fishbot.recording.plan import Scene, make_plan
-from fishbot.rollout import Actor, ExpertActor, MixedActor, PolicyActor, Step, rollout
+from fishbot.rollout import Actor, ExpertActor, MixedActor, Step, load_policy_actor, rollout
 
 logger = logging.getLogger(__name__)
 SCENE_META = "scene.json"
@@ -173,10 +174,6 @@ def scene_identity(scene: Scene, config: RecordConfig | None = None) -> dict:
     return identity
 
 
-_POLICIES: dict[str, Any] = {}
-"""DAgger policies loaded in this process, by path (a worker loads each once)."""
-
-
 def make_actor(config: RecordConfig, scene: Scene, env: FishSchoolVectorEnv) -> Actor:
     """The expert with DART noise, or, with ``policy_path``, the DAgger mix of a checkpoint and it."""
     expert = ExpertActor.for_env(
@@ -184,30 +181,24 @@ def make_actor(config: RecordConfig, scene: Scene, env: FishSchoolVectorEnv) -> 
     )
     if config.policy_path is None:
         return expert
-    if config.policy_path not in _POLICIES:
-        import torch
+    import torch
 
-        from fishbot.envs.configs import FishbotEnv
-
-        torch.set_num_threads(1)  # one worker per core
-        env_cfg = FishbotEnv(fpv_width=config.fpv_width, fpv_height=config.fpv_height)
-        _POLICIES[config.policy_path] = PolicyActor.from_pretrained(config.policy_path, env_cfg, device="cpu")
+    torch.set_num_threads(1)  # one worker per core
+    policy = load_policy_actor(
+        config.policy_path, fpv_width=config.fpv_width, fpv_height=config.fpv_height, device="cpu"
+    )
     return MixedActor(
         expert,
-        _POLICIES[config.policy_path],
+        policy,
         beta=config.dagger_beta,
         per="episode",
         rng=np.random.default_rng([scene.expert_seed, 1]),
     )
 
 
-def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]], dict]:
-    """Run the expert (or the DAgger mix) on one scene; returns per-fish frame lists and scene metadata.
-
-    The executed action is the expert's command plus DART noise, or the policy's where it drives; the
-    frame always stores the expert's clean command.
-    """
-    env = FishSchoolVectorEnv(
+def scene_config(config: RecordConfig, scene: Scene) -> SchoolConfig:
+    """The env options of one scene of a recording (the expert's label is always observed)."""
+    return SchoolConfig(
         n_fish=config.n_fish,
         task=scene.track,
         motion_mode=config.motion_mode,
@@ -218,6 +209,15 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
         randomization=config.randomization.ranges,
         max_episode_steps=config.max_steps,
     )
+
+
+def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]], dict]:
+    """Run the expert (or the DAgger mix) on one scene; returns per-fish frame lists and scene metadata.
+
+    The executed action is the expert's command plus DART noise, or the policy's where it drives; the
+    frame always stores the expert's clean command.
+    """
+    env = FishSchoolVectorEnv(config=scene_config(config, scene))
     actor = make_actor(config, scene, env)
     n = config.n_fish
     frames: list[list[dict]] = [[] for _ in range(n)]

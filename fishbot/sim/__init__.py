@@ -20,7 +20,7 @@ def set_render_env_defaults() -> None:
     async eval) inherit it. ``LP_NUM_THREADS=0`` makes Mesa's software rasteriser (llvmpipe, the
     fallback without a GPU) render in the calling thread: for 64×64 frames that is 1.3-1.5× faster
     than with worker threads, which also take the Python thread's core on small machines
-    (``scripts/benchmark_env.py``). GPU drivers ignore it.
+    (``scripts/speed_env.py``). GPU drivers ignore it.
     """
     for name, value in RENDER_ENV_DEFAULTS.items():
         os.environ.setdefault(name, value)

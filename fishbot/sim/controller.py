@@ -6,7 +6,7 @@ commanded axis that removes the servos' steady-state error against drag. Roll an
 held at zero rate; the keel and the pitch/roll righting springs restore the attitude
 (self-stabilisation, see ``fishbot.sim.scene``).
 
-The step responses are measured by :func:`step_response` (``python scripts/step_response.py`` prints
+The step responses are measured by :func:`step_response` (``python experiments/step_response/run.py`` prints
 them, ``tests/sim/test_controller.py`` bounds them): rise times (10-90 %) of 0.2-0.3 s for the linear
 axes and under 0.1 s for yaw, overshoot under 1 %, no steady-state error.
 """

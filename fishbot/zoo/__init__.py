@@ -3,7 +3,9 @@
 ``policies/registry.yaml`` is the one table of entries (:mod:`fishbot.zoo.registry`);
 :mod:`fishbot.zoo.verify` checks an entry (hashes, strict load, reference actions, a smoke flight);
 :mod:`fishbot.zoo.cards` writes the model cards; :mod:`fishbot.zoo.hub` pushes and pulls entries;
-``fishbot-zoo`` is the command line over all of it.
+:mod:`fishbot.zoo.update` fills in the measured fields from the reports each entry lists,
+:mod:`fishbot.zoo.report` writes docs/results.md's tables, :mod:`fishbot.zoo.reproduce` re-runs the
+benchmark against the cards; ``fishbot-zoo`` is the command line over all of it.
 """
 
 from fishbot.zoo.registry import Registry, ZooEntry, ZooError

@@ -1,7 +1,9 @@
 """Model cards (Hugging Face format) and the zoo's index page, generated from the registry.
 
-``scripts/update_zoo.py`` writes them; ``tests/zoo`` checks the committed ones are what the registry
-generates, so the registry stays the one place of every number on them.
+``fishbot-zoo update`` writes them; ``tests/zoo`` checks the committed ones are what the registry
+generates, so the registry stays the one place of every number on them. No suite is named here: a
+card lists every score its entry has, and the index has a column per suite some entry was scored on,
+in the order of the suite file (``fishbot/benchmark/suites.yaml``).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import yaml
 
 from fishbot.benchmark.report import PAPER_TABLE1, ci_text, pct
 from fishbot.zoo.registry import CARD_FILE, Registry, Score, ZooEntry
+from fishbot.zoo.update import score_order
 
 TAGS = [
     "lerobot",
@@ -177,29 +180,37 @@ def model_card(entry: ZooEntry) -> str:
     return "\n".join(lines)
 
 
+def suites_scored(entries: list[ZooEntry], motion_mode: str = "kinematic") -> list[str]:
+    """Every suite some entry has a ``motion_mode`` score on, in the suite file's order."""
+    found = {s.suite for e in entries for s in e.scores if s.motion_mode == motion_mode}
+    return [s for s, _ in sorted(((s, motion_mode) for s in found), key=score_order)]
+
+
 def zoo_index(registry: Registry) -> str:
     """``policies/README.md``: every entry with its headline scores."""
     lines = [
         "# Model zoo",
         "",
-        "<!-- generated from registry.yaml by scripts/update_zoo.py; edit the registry, not this file -->",
+        "<!-- generated from registry.yaml by fishbot-zoo update; edit the registry, not this file -->",
         "",
         "Versioned pretrained fish policies: LeRobot `pretrained_model` folders in `<name>/<version>/`,",
         "each with its model card. `registry.yaml` is the one table of them (type, data recipe and its",
         "hash, training commands, scores, the sha256 of every file). `fishbot-zoo list | show | verify |",
-        "path | pull | push` works on it ([docs/zoo.md](../docs/zoo.md)).",
+        "path | pull | push | update | reproduce` works on it ([docs/zoo.md](../docs/zoo.md)).",
         "",
-        "| entry | strategy | type | data recipe | paper suite | held-out suite | size |",
-        "|---|---|---|---|---|---|---|",
     ]
-    for e in registry.sorted_entries():
+    entries = registry.sorted_entries()
+    columns = suites_scored(entries)
+    head = ["entry", "strategy", "type", "data recipe", *(f"{s} suite" for s in columns), "size"]
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for e in entries:
         cells = [
             f"[{e.ref}]({e.name}/{e.version}/README.md)",
             e.strategy,
             f"`{e.policy_type}`",
             f"`{e.dataset['recipe']}`",
         ]
-        for suite in ("paper", "heldout"):
+        for suite in columns:
             s = e.score(suite)
             cells.append("–" if s is None else f"{pct(s.rate)} ({ci_text(s.ci95)})")
         size = sum(

@@ -4,8 +4,8 @@ An entry names a LeRobot ``pretrained_model`` folder, ``policies/<name>/<version
 ``<cache>/<name>/<version>/`` once pulled from the Hub, and records what it is: policy type, training
 dataset recipe (and the recipe file's sha256), training commands, benchmark scores with their 95 %
 intervals, the sha256 of every file in the folder, and the actions it gives on the zoo's reference
-frames (the strict-load regression check). ``scripts/update_zoo.py`` fills in the measured fields;
-people write the rest.
+frames (the strict-load regression check). ``fishbot-zoo update`` (:mod:`fishbot.zoo.update`) fills in
+the measured fields from the benchmark reports the entry's ``reports`` names; people write the rest.
 """
 
 from __future__ import annotations
@@ -119,7 +119,7 @@ _DATASET_SPEC: _MappingSpec = {
     "scenes": (int, True),
     "frames": (int, True),
     "commands": (list, True),
-    "recipe_sha256": (str, False),  # scripts/update_zoo.py fills it in
+    "recipe_sha256": (str, False),  # fishbot-zoo update fills it in
     "description": (str, False),
 }
 _TRAINING_SPEC: _MappingSpec = {
@@ -132,7 +132,7 @@ _FINETUNING_SPEC: _MappingSpec = {
     "description": (str, True),
     "commands": (list, True),
     "results": (str, False),
-    "suites": (dict, False),  # scripts/update_zoo.py fills it in
+    "suites": (dict, False),  # fishbot-zoo update fills it in
 }
 _CONDITION_SPEC: dict[str, type] = {
     "gates_passed": int,
@@ -234,6 +234,10 @@ class ZooEntry:
     limits: list[str]
     hub_repo: str
     """Hugging Face model repo of this name; every version is a tag ``v<version>`` there."""
+    reports: list[str] = field(default_factory=list)
+    """The ``fishbot-benchmark`` report folders (repository paths, e.g.
+    ``docs/results/paper-kinematic-cmvae-0.4.0``) that ``fishbot-zoo update`` takes its scores from:
+    one score per (suite, motion mode), so no two of them may hold the same suite and mode."""
     license: str = "apache-2.0"
     scores: list[Score] = field(default_factory=list)
     files: dict[str, str] = field(default_factory=dict)
@@ -272,6 +276,9 @@ class ZooEntry:
         _check_mapping(self.dataset, _DATASET_SPEC, "dataset")
         _check_mapping(self.training, _TRAINING_SPEC, "training")
         _require_list(self.limits, str, "limits")
+        _require_list(self.reports, str, "reports")
+        if len(set(self.reports)) != len(self.reports):
+            raise ZooError("reports lists a folder twice; keep one")
         _require(self.scores, list, "scores")
         for i, s in enumerate(self.scores):
             if not isinstance(s, Score):
@@ -543,7 +550,7 @@ def check_files(entry: ZooEntry, folder: Path, *, allow_extra: bool = False) -> 
             anything loads.
     """
     if not entry.files:
-        raise ZooError(f"{entry.ref} has no file hashes in the registry; run scripts/update_zoo.py")
+        raise ZooError(f"{entry.ref} has no file hashes in the registry; run fishbot-zoo update")
     if not folder.is_dir():
         raise ZooError(f"{entry.ref}: {folder} does not exist; fetch it with fishbot-zoo pull {entry.ref}")
     children = sorted(folder.iterdir())
@@ -619,7 +626,7 @@ def check_zoo_folder(
     Every loader of a checkpoint folder calls this (through
     :func:`fishbot.policies.checkpoint.check_checkpoint`), so a zoo folder given by path is checked
     as ``NAME@VERSION`` is. An entry without file hashes yet (a new one, before
-    ``scripts/update_zoo.py``, which loads it to measure it) is not checked.
+    ``fishbot-zoo update``, which loads it to measure it) is not checked.
 
     Args:
         folder: a checkpoint folder.

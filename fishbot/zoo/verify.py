@@ -142,7 +142,7 @@ def verify_entry(entry: ZooEntry, folder: Path, zoo_dir: Path, *, smoke: bool = 
         raise ZooError(f"{entry.ref}: {e}") from None
     load_strict(entry, folder)
     if not entry.reference_actions:
-        raise ZooError(f"{entry.ref} has no reference actions in the registry; run scripts/update_zoo.py")
+        raise ZooError(f"{entry.ref} has no reference actions in the registry; run fishbot-zoo update")
     expected = np.asarray(entry.reference_actions, dtype=np.float64)
     actor = load_actor(folder)
     got = reference_actions(actor, load_reference_frames(zoo_dir)).astype(np.float64)

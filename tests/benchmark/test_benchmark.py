@@ -1,9 +1,7 @@
-"""fishbot-benchmark: suites, the CLI end to end at toy size, shards, resuming and bad input."""
+"""fishbot-benchmark: suites, shards, resuming and bad input through its entry point in this process, at toy
+size (the console script end to end: ``tests/e2e/test_e2e_benchmark.py``)."""
 
-import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,20 +13,19 @@ from fishbot.cli.record import parse_args
 from fishbot.recipes import recipe_names
 from fishbot.recording.plan import make_plan
 
-BIN = Path(sys.executable).parent
-ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
 
+def bench(capsys: pytest.CaptureFixture[str], *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    """``fishbot-benchmark --progress=false <args>`` in this process (its console entry point, ``main``);
+    the real console script runs in ``tests/e2e/test_e2e_benchmark.py``."""
+    from fishbot.cli.benchmark import main
 
-def bench(*args: str, check: bool = True) -> subprocess.CompletedProcess:
-    proc = subprocess.run(
-        [str(BIN / "fishbot-benchmark"), "--progress=false", *args],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=600,
-    )
-    assert (proc.returncode == 0) == check, proc.stderr[-3000:]
-    return proc
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--progress=false", *args])
+    out = capsys.readouterr()
+    code = exit_info.value.code
+    assert (code == 0) == check, out.err[-3000:]
+    return subprocess.CompletedProcess(["fishbot-benchmark", *args], code, out.out, out.err)
 
 
 @pytest.fixture(scope="module")
@@ -103,75 +100,24 @@ def test_wilson_interval():
     assert wilson_interval(8, 10) == pytest.approx((0.4902, 0.9433), abs=1e-4)  # the textbook example
 
 
-def test_two_strategies_write_table_json_plots_and_videos_with_the_envs_counts(toy_checkpoint, tmp_path):
-    out = tmp_path / "run"
-    proc = bench(
-        "--suite=smoke",
-        f"--policy.path={toy_checkpoint}",
-        "--expert=true",
-        f"--output_dir={out}",
-        "--batch_trials=1",
-    )
-    table = (out / "table.md").read_text()
-    assert "| BC_full | short |" in table and "| Expert | short |" in table
-    for name in ("BC_full", "Expert"):
-        assert (out / f"trajectories_{name}.png").stat().st_size > 10_000
-        assert (out / f"{name}.mp4").stat().st_size > 1_000
-    results = json.loads((out / "results.json").read_text())
-    for name in ("BC_full", "Expert"):  # the worst trial is drawn where a fish failed, and only there
-        mine = [t for t in results["trials"] if t["strategy"] == name]
-        any_failed = not all(f["success"] for t in mine for f in t["fish"])
-        assert (out / f"worst_{name}.png").is_file() == any_failed
-    assert not (out / "worst_Expert.png").exists()
-    assert "policy-driven" in proc.stdout and "env only" in proc.stdout
-    timing = json.loads((out / "timing.json").read_text())
-    assert {(t["strategy"], t["condition"]) for t in timing} == {
-        (s, c) for s in ("BC_full", "Expert") for c in ("short", "short_random")
-    }
-    for t in timing:
-        assert t["steps"] > 0 and t["env_only_steps_per_s"] > 0 and t["policy_steps_per_s"] > 0
-        # ratio = env-only time / policy-driven time of the same steps
-        assert t["ratio"] == pytest.approx(t["policy_steps_per_s"] / t["env_only_steps_per_s"], rel=0.05)
-    results = json.loads((out / "results.json").read_text())
-    assert [s["name"] for s in results["strategies"]] == ["BC_full", "Expert"]
-    assert len(results["trials"]) == 2 * 3
-    expert = results["summary"]["Expert"]["all"]
-    assert expert["gates_passed"] == expert["gates_total"] == 2 * 2 * 3 + 3
-
-    # The counts are the env's own: the same trial run here by hand gives the same info.
-    from fishbot.benchmark.trial import fish_results
-    from fishbot.envs.configs import FishbotEnv
-    from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
-    from fishbot.rollout import PolicyActor, rollout
-
-    cond = get_suite("smoke").conditions[0]
-    env = FishSchoolVectorEnv(**cond.trial_env_kwargs(1), observe_fpv=True)
-    actor = PolicyActor.from_pretrained(toy_checkpoint, FishbotEnv(), device="cpu")
-    episode = rollout(env, actor, seed=cond.trial_seed(1))
-    env.close()
-    trial = next(t for t in results["trials"] if t["strategy"] == "BC_full" and t["trial"] == 1)
-    info = episode.final_info
-    assert [f["gates_passed"] for f in trial["fish"]] == info["gates_passed"].tolist()
-    assert [f["collisions"] for f in trial["fish"]] == info["collisions"].tolist()
-    assert [f["termination"] for f in trial["fish"]] == list(info["termination"])
-    assert trial["fish"] == [vars(f) for f in fish_results(episode, env.school.control_dt)]
-
-
-def test_two_shards_give_the_same_results_as_one_run_and_resume(tmp_path):
+def test_two_shards_give_the_same_results_as_one_run_and_resume(tmp_path, capsys):
     one, sharded = tmp_path / "one", tmp_path / "sharded"
-    bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={one}")
-    proc = bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}", "--shard=0/2")
+    bench(capsys, "--suite=smoke", "--expert=true", "--video=false", f"--output_dir={one}")
+    proc = bench(
+        capsys, "--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}", "--shard=0/2"
+    )
     assert "still missing" in proc.stdout and not (sharded / "results.json").exists()
     first = sorted(sharded.rglob("trial-*.json"))
     stamps = [p.stat().st_mtime_ns for p in first]
-    bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}", "--shard=1/2")
+    bench(capsys, "--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}", "--shard=1/2")
     assert (one / "results.json").read_bytes() == (sharded / "results.json").read_bytes()
     assert (one / "table.md").read_text() == (sharded / "table.md").read_text()
     # A rerun resumes: the finished trials are not run again.
-    bench("--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}")
+    bench(capsys, "--suite=smoke", "--expert=true", "--video=false", f"--output_dir={sharded}")
     assert [p.stat().st_mtime_ns for p in first] == stamps
     # Trials of another motion mode (or suite definition) are never mixed in.
     proc = bench(
+        capsys,
         "--suite=smoke",
         "--expert=true",
         "--video=false",
@@ -207,7 +153,7 @@ def test_bad_input_one_sentence_nothing_written(toy_checkpoint, tmp_path, capsys
     assert not out.exists()
 
 
-def test_a_corrupt_checkpoint_is_refused_before_anything_is_written(toy_checkpoint, tmp_path):
+def test_a_corrupt_checkpoint_is_refused_before_anything_is_written(toy_checkpoint, tmp_path, capsys):
     import shutil
 
     bad = tmp_path / "bad"
@@ -217,7 +163,7 @@ def test_a_corrupt_checkpoint_is_refused_before_anything_is_written(toy_checkpoi
     data[:8] = b"\xff" * 8  # the safetensors header length
     weights.write_bytes(bytes(data))
     out = tmp_path / "out"
-    proc = bench("--suite=smoke", f"--policy.path={bad}", f"--output_dir={out}", check=False)
+    proc = bench(capsys, "--suite=smoke", f"--policy.path={bad}", f"--output_dir={out}", check=False)
     assert "does not load as a LeRobot policy" in proc.stderr and not out.exists()
 
 
@@ -270,7 +216,7 @@ def test_paper_trials_jitter_the_start_in_the_default_look():
     look = default.school.physics.model
     starts = []
     for trial in (0, 1, 0):
-        env = FishSchoolVectorEnv(**cond.trial_env_kwargs(trial))
+        env = FishSchoolVectorEnv(config=cond.trial_config(trial))
         _, info = env.reset(seed=cond.trial_seed(trial))
         starts.append(info["fish_pose"])
         model = env.school.physics.model
@@ -281,20 +227,19 @@ def test_paper_trials_jitter_the_start_in_the_default_look():
     np.testing.assert_array_equal(starts[0], starts[2])
 
 
-def test_trace_trial_prints_both_commands_and_writes_the_fpv_strip(toy_checkpoint, tmp_path):
-    script = Path(__file__).parents[2] / "scripts" / "trace_trial.py"
+def test_trace_trial_prints_both_commands_and_writes_the_fpv_strip(toy_checkpoint, tmp_path, capsys):
+    """experiments/trace_trial/run.py, its ``main`` on the command line's arguments, in this process."""
+    import runpy
+
+    script = Path(__file__).parents[2] / "experiments" / "trace_trial" / "run.py"
+    trace_main = runpy.run_path(str(script))["main"]
     png = tmp_path / "trace.png"
-    args = [sys.executable, str(script), "--suite=smoke", "--condition=short_random", "--trial=0"]
-    proc = subprocess.run(
-        [*args, f"--policy_path={toy_checkpoint}", f"--png={png}", "--every=1"],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=600,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert f"{toy_checkpoint}: " in proc.stdout and "gates passed" in proc.stdout
-    rows = [line.split("|") for line in proc.stdout.splitlines() if line.count("|") == 2 and "deg" in line]
+    args = ["--suite=smoke", "--condition=short_random", "--trial=0"]
+    capsys.readouterr()
+    trace_main([*args, f"--policy_path={toy_checkpoint}", f"--png={png}", "--every=1"])
+    stdout = capsys.readouterr().out
+    assert f"{toy_checkpoint}: " in stdout and "gates passed" in stdout
+    rows = [line.split("|") for line in stdout.splitlines() if line.count("|") == 2 and "deg" in line]
     assert len(rows) >= 5
     expert = np.array([[float(x) for x in r[2].split()] for r in rows])  # u, w, r of the expert
     assert (np.abs(expert[:, 2]) <= 1.0).all() and (expert[:, 0] > 0).all()  # within bounds, swimming on
@@ -302,11 +247,5 @@ def test_trace_trial_prints_both_commands_and_writes_the_fpv_strip(toy_checkpoin
 
     strip = cv2.imread(str(png))
     assert strip.shape == (256, 256 * 6, 3) and strip.std() > 0  # one checkpoint's row of real frames
-    bad = subprocess.run(
-        [*args[:3], "--condition=nope", "--trial=0", f"--policy_path={toy_checkpoint}"],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=600,
-    )
-    assert bad.returncode != 0 and "has no condition 'nope'" in bad.stderr
+    with pytest.raises(SystemExit, match="has no condition 'nope'"):
+        trace_main([args[0], "--condition=nope", "--trial=0", f"--policy_path={toy_checkpoint}"])

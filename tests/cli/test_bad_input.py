@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from fishbot.cli import benchmark, demo, record, zoo
+from fishbot.cli import benchmark, demo, record, train, zoo
 from fishbot.cli import inspect as inspect_cli
 
 CLIS = {
@@ -28,6 +28,7 @@ CLIS = {
     "fishbot-demo": demo.main,
     "fishbot-inspect": inspect_cli.main,
     "fishbot-zoo": zoo.main,
+    "fishbot-train": train.main,
 }
 
 
@@ -147,6 +148,17 @@ ROWS = [
     ("fishbot-zoo", ["--zoo_dir=empty", "list"], "no zoo registry at empty/registry.yaml"),
     ("fishbot-zoo", ["--zoo_dir=list_zoo", "list"], "the top level is a list, not a mapping"),
     ("fishbot-zoo", ["--cache_dir=empty", "pull", "cmvae@0.4.0"], "HF_HUB_OFFLINE is set"),
+    # fishbot-train (its planning errors in detail: tests/training/test_training.py)
+    ("fishbot-train", [], "--dataset.root is required"),
+    ("fishbot-train", ["--policy.type=cmvae", "--dataset.root=empty"], "is not a LeRobot dataset"),
+    ("fishbot-train", ["--dataset.root=fake_ds", "--steps=abc"], "--steps: Could not decode"),
+    (
+        "fishbot-train",
+        ["--dataset.root=fake_ds", "--policy.path=half_weights"],
+        "cannot be read as safetensors",
+    ),
+    ("fishbot-train", ["--dataset.root=fake_ds", "--dagger_from=nope@1.0.0", "--dagger_rounds=1"], "nope"),
+    ("fishbot-train", ["--bogus=1"], "unrecognized arguments"),
 ]
 
 

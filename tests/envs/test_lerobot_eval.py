@@ -1,20 +1,17 @@
-"""``--env.type=fishbot`` through the real ``lerobot-eval`` CLI (subprocess, toy size)."""
+"""``--env.type=fishbot`` through the stock ``lerobot-eval`` (its entry point in this process, toy size;
+the console script itself: ``tests/e2e/test_e2e_lerobot_eval.py``)."""
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-LEROBOT_EVAL = str(Path(sys.executable).with_name("lerobot-eval"))
 
-
-def run_eval(tmp_path: Path, *args: str) -> dict:
+def run_eval(lerobot, tmp_path: Path, *args: str, cli: bool = False) -> dict:
+    """``lerobot-eval`` of the gate expert on the short track; the ``eval_info.json`` it wrote."""
     out = tmp_path / "eval"
-    cmd = [
-        LEROBOT_EVAL,
+    lerobot.run(
+        "lerobot-eval",
         "--policy.type=gate_expert",
         "--policy.device=cpu",
         "--env.type=fishbot",
@@ -23,18 +20,14 @@ def run_eval(tmp_path: Path, *args: str) -> dict:
         "--eval.use_async_envs=false",
         f"--output_dir={out}",
         *args,
-    ]
-    env = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-4000:]
+        cli=cli,
+    )
     return json.loads((out / "eval_info.json").read_text())
 
 
-@pytest.mark.parametrize(("n_fish", "extra"), [(1, ["--eval.batch_size=2"]), (3, [])])
-def test_lerobot_eval_reads_gate_fraction_and_success(tmp_path, n_fish, extra):
-    info = run_eval(tmp_path, f"--env.n_fish={n_fish}", f"--eval.n_episodes={max(2, n_fish)}", *extra)
+def check_expert_passes_everything(info: dict, n_episodes: int) -> None:
     overall = info["overall"]
-    assert overall["n_episodes"] == max(2, n_fish)
+    assert overall["n_episodes"] == n_episodes
     # sum_reward is the fraction of gates passed; the expert passes all of them.
     assert overall["avg_sum_reward"] == pytest.approx(1.0)
     assert overall["pc_success"] == 100.0
@@ -42,9 +35,14 @@ def test_lerobot_eval_reads_gate_fraction_and_success(tmp_path, n_fish, extra):
     assert videos and all(Path(v).stat().st_size > 1000 for v in videos)
 
 
-def test_lerobot_eval_partial_gate_fraction(tmp_path):
+def test_lerobot_eval_reads_gate_fraction_and_success(tmp_path, lerobot):
+    info = run_eval(lerobot, tmp_path, "--env.n_fish=1", "--eval.n_episodes=2", "--eval.batch_size=2")
+    check_expert_passes_everything(info, 2)
+
+
+def test_lerobot_eval_partial_gate_fraction(tmp_path, lerobot):
     """A too-short time limit: the metric is the real fraction, not a constant."""
-    info = run_eval(tmp_path, "--env.episode_length=45", "--eval.n_episodes=1", "--eval.batch_size=1")
-    overall = info["overall"]
+    args = ["--env.episode_length=45", "--eval.n_episodes=1", "--eval.batch_size=1"]
+    overall = run_eval(lerobot, tmp_path, *args)["overall"]
     assert overall["avg_sum_reward"] == pytest.approx(1 / 3)  # 4.5 s: gate 0 (3 m) only
     assert overall["pc_success"] == 0.0

@@ -12,9 +12,18 @@ from fishbot.tracks import PAPER_TRACKS
 SEEDS = range(20)
 
 
-@pytest.mark.parametrize("n_fish", [1, 3])
-@pytest.mark.parametrize("mode", ["kinematic", "dynamic"])
-@pytest.mark.parametrize("track", PAPER_TRACKS)
+# Every paper track, mode and school size: 20 episodes each, up to ~40 s on 2 busy cores, so all but the
+# first (the straight track, kinematic, one fish: a few seconds) are ``slow`` (left out by `make test-fast`).
+CASES = [(t, m, n) for t in PAPER_TRACKS for m in ("kinematic", "dynamic") for n in (1, 3)]
+
+
+@pytest.mark.parametrize(
+    ("track", "mode", "n_fish"),
+    [
+        pytest.param(*c, id="-".join(map(str, c)), marks=[pytest.mark.slow] * (k > 0))
+        for k, c in enumerate(CASES)
+    ],
+)
 def test_expert_gate_rate(track, mode, n_fish):
     env = FishSchoolVectorEnv(n_fish=n_fish, task=track, motion_mode=mode, observe_fpv=False, randomize=True)
     actor = ExpertActor.for_env(env)

@@ -5,15 +5,12 @@ import dataclasses
 import json
 import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import torch
 from lerobot.configs import FeatureType, NormalizationMode, PolicyFeature, PreTrainedConfig
 from lerobot.policies.factory import get_policy_class
-from safetensors.torch import load_file
 
 from fishbot import schema
 from fishbot.policies import LEARNED_POLICY_TYPES as TYPES
@@ -202,74 +199,6 @@ def test_baseline_structures_and_labels():
     assert {n.split(".")[0] for n, x in reg.named_parameters() if x.requires_grad} == {"bc_head"}
 
 
-ENV_EVAL = ["--env.type=fishbot", "--env.task=short", "--eval.n_episodes=1", "--eval.batch_size=1"]
-ENV_EVAL += ["--eval.use_async_envs=false", "--env.episode_length=60"]
-
-
-@pytest.mark.parametrize("policy_type", [t for t in TYPES if t != "cmvae"])  # cmvae: the next test
-def test_lerobot_train_baselines(smoke_root, tmp_path, lerobot, policy_type):
-    log = lerobot.train(
-        smoke_root, tmp_path / "train", f"--policy.type={policy_type}", "--env_eval_freq=2", *ENV_EVAL
-    ).log
-    assert "Suite overall aggregated" in log  # the in-training env eval (sync envs) ran
-    config = tmp_path / "train" / "checkpoints" / "last" / "pretrained_model" / "config.json"
-    assert json.loads(config.read_text())["type"] == policy_type
-
-
-@pytest.mark.parametrize(
-    "history",
-    [(), ("--policy.history_steps=[2,1]", "--policy.hflip_prob=0.5")],
-    ids=["frame", "history_mirrored"],
-)
-def test_lerobot_train_then_eval_single_and_school(smoke_root, tmp_path, lerobot, history):
-    out = tmp_path / "train"
-    log = lerobot.train(
-        smoke_root,
-        out,
-        "--policy.type=cmvae",
-        "--env_eval_freq=4",
-        *ENV_EVAL,
-        *history,
-        steps=4,
-        batch_size=8,
-    ).log
-    assert "recon_loss" in log and "gate_loss" in log and "action_loss" in log and "End of training" in log
-    assert "Suite overall aggregated" in log  # the in-training env eval ran
-    ckpt = out / "checkpoints" / "last" / "pretrained_model"
-    saved = json.loads((ckpt / "config.json").read_text())
-    assert saved["history_steps"] == ([2, 1] if history else [])
-    assert saved["hflip_prob"] == (0.5 if history else 0.0)  # lerobot-train handed the policy its stats
-    for n_fish in (1, 3):
-        eval_dir = tmp_path / f"eval{n_fish}"
-        lerobot.run(
-            "lerobot-eval",
-            f"--policy.path={ckpt}",
-            "--env.type=fishbot",
-            "--env.task=short",
-            f"--env.n_fish={n_fish}",
-            "--env.episode_length=80",
-            f"--eval.n_episodes={n_fish}",
-            "--eval.batch_size=1",
-            "--eval.use_async_envs=false",
-            f"--output_dir={eval_dir}",
-        )
-        overall = json.loads((eval_dir / "eval_info.json").read_text())["overall"]
-        assert overall["n_episodes"] == n_fish and 0.0 <= overall["avg_sum_reward"] <= 1.0
-
-
-def test_two_stage_recipe_script(smoke_root, tmp_path):
-    """scripts/train_policy.py: representation stage, then the control stage from its checkpoint."""
-    script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
-    cmd = [sys.executable, str(script), "--policy_type=cmvae", f"--dataset_root={smoke_root}"]
-    cmd += ["--representation_steps=2", "--control_steps=2", "--batch_size=4", f"--output_dir={tmp_path}"]
-    cmd += ["--", "--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "num_learnable_params=6996" in proc.stdout + proc.stderr  # stage 2 trains the head only
-    config = json.loads((tmp_path / "control/checkpoints/last/pretrained_model/config.json").read_text())
-    assert config["train_stage"] == "control" and config["pretrained_path"].endswith("pretrained_model")
-
-
 @pytest.mark.parametrize("policy_type", sorted(TYPES))
 def test_regression_artifacts(policy_type):
     """Fixed seed → the committed losses and actions (regenerate: scripts/regenerate_policy_artifacts.py)."""
@@ -282,24 +211,6 @@ def test_regression_artifacts(policy_type):
     assert set(got) == set(expected)
     for key, value in expected.items():
         torch.testing.assert_close(got[key], value, **STORED_TOL)
-
-
-def test_two_process_data_parallel_training(smoke_root, tmp_path, lerobot):
-    """The documented scale-out command (torchrun + the stock lerobot-train), with 2 CPU processes.
-
-    ``--standalone`` rendezvouses on a free port (the default, 29500, may be taken by another job on a
-    shared host) and gloo talks over loopback (the hostname may resolve to an address the sandbox does
-    not route)."""
-    proc = lerobot.train(
-        smoke_root,
-        tmp_path / "ddp",
-        "--policy.type=cmvae",
-        launcher=("torchrun", "--standalone", "--nproc-per-node=2"),
-        env={"GLOO_SOCKET_IFNAME": "lo"},
-    )
-    assert "Effective batch size: 4 x 2 = 8" in proc.log
-    state = json.loads((tmp_path / "ddp/checkpoints/last/training_state/training_step.json").read_text())
-    assert state["num_processes"] == 2 and state["step"] == 2
 
 
 def test_new_dataset_stats_cannot_unsettle_a_frozen_encoder():
@@ -468,77 +379,3 @@ def test_old_config_migration_stays_strict_about_unknown_fields(tmp_path):
     )
     with pytest.raises(DecodingError, match="n_zz"):
         PreTrainedConfig.from_pretrained(tmp_path)
-
-
-def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path):
-    """scripts/train_policy.py --dagger_rounds=1: train, roll the checkpoint out with the expert
-    labelling, aggregate (with the --dagger_merge data), fine-tune from the checkpoint on the aggregate."""
-    script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
-    cmd = [sys.executable, str(script), "--policy_type=bc_full", f"--dataset_root={smoke_root}", "--steps=2"]
-    out = tmp_path / "run"
-    cmd += ["--batch_size=4", f"--output_dir={out}", "--dagger_rounds=1", "--dagger_steps=2"]
-    cmd += ["--dagger_max_steps=15", f"--dagger_merge={smoke_root}", "--"]
-    cmd += ["--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    round_dir = out / "dagger" / "round-1"
-    episodes = json.loads((round_dir / "data" / "meta" / "fishbot.json").read_text())["episodes"]
-    assert episodes and all(e["policy_drove"] for e in episodes) and all(e["frames"] <= 15 for e in episodes)
-    base = json.loads((smoke_root / "meta" / "info.json").read_text())["total_episodes"]
-    merged = json.loads((round_dir / "aggregate" / "meta" / "info.json").read_text())["total_episodes"]
-    assert merged == 2 * base + len(episodes)  # the training set, the merged copy of it, the round
-    final = round_dir / "train" / "checkpoints" / "last" / "pretrained_model"
-    config = json.loads((final / "config.json").read_text())
-    assert config["type"] == "bc_full" and proc.stdout.strip().endswith(f"checkpoint: {final}")
-
-
-def test_dagger_from_a_checkpoint_with_its_own_recipe_and_learning_rate(smoke_root, tmp_path):
-    """--dagger_from: the rounds start from a given checkpoint and nothing else trains; round 1 records
-    --dagger_recipe at that recipe's own seed, and --dagger_lr sets the fine-tune's learning rate;
-    --dagger_keep_stats fine-tunes with the start's normalisation stats, the data's kept beside."""
-    from fishbot.cli.record import parse_args as record_args
-    from fishbot.policies.reference import save_toy_checkpoint
-
-    script = Path(__file__).resolve().parents[2] / "scripts" / "train_policy.py"
-    start = save_toy_checkpoint(tmp_path / "start", "bc_full")
-    out = tmp_path / "run"
-    cmd = [sys.executable, str(script), "--policy_type=bc_full", f"--dataset_root={smoke_root}"]
-    cmd += [
-        f"--dagger_from={start}",
-        "--dagger_recipe=fishbot_smoke",
-        "--dagger_lr=2e-4",
-        "--dagger_keep_stats",
-    ]
-    cmd += ["--batch_size=4", f"--output_dir={out}", "--dagger_steps=2", "--dagger_max_steps=15", "--"]
-    cmd += ["--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
-    refused = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-    assert refused.returncode == 2 and "give --dagger_rounds >= 1" in refused.stderr and not out.exists()
-    bad_merge = [
-        *cmd[: cmd.index("--")],
-        "--dagger_rounds=1",
-        f"--dagger_merge={tmp_path}",
-        *cmd[cmd.index("--") :],
-    ]
-    refused = subprocess.run(bad_merge, capture_output=True, text=True, env=ENV, timeout=600)
-    assert refused.returncode == 2 and "is not a LeRobot dataset" in refused.stderr and not out.exists()
-    cmd.insert(cmd.index("--"), "--dagger_rounds=1")
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert not (out / "checkpoints").exists()  # no training of its own
-    round_dir = out / "dagger" / "round-1"
-    recorded = json.loads((round_dir / "data" / "meta" / "fishbot.json").read_text())["recipe"]
-    assert recorded["seed"] == record_args(["--recipe=fishbot_smoke"]).seed
-    train_config = round_dir / "train" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
-    config = json.loads(train_config.read_text())
-    assert config["optimizer"]["lr"] == 2e-4 and config["policy"]["pretrained_path"] == str(start)
-    meta = round_dir / "aggregate" / "meta"
-    own = json.loads((meta / "stats_data.json").read_text())[schema.KEY_ACTION]
-    used = json.loads((meta / "stats.json").read_text())[schema.KEY_ACTION]
-    start_stats = load_file(start / "policy_postprocessor_step_0_unnormalizer_processor.safetensors")
-    final_stats = load_file(
-        train_config.parent / "policy_postprocessor_step_0_unnormalizer_processor.safetensors"
-    )
-    for stat in ("min", "max"):
-        key = f"{schema.KEY_ACTION}.{stat}"
-        assert used[stat] == start_stats[key].tolist() != own[stat]  # the data's own range is narrower
-        assert torch.equal(final_stats[key], start_stats[key])

@@ -1,11 +1,9 @@
-"""The recorder end to end: real LeRobot datasets on disk, real subprocesses, real signals."""
+"""The recorder: real LeRobot datasets on disk, its entry point in this process (the console script under
+real signals: ``tests/e2e/test_e2e_recording.py``)."""
 
 import json
-import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -18,9 +16,6 @@ from fishbot.recording import recorder as rec
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.inspect import contact_sheet, episode_video, load_dataset
 from fishbot.recording.plan import make_plan
-
-RECORD = str(Path(sys.executable).with_name("fishbot-record"))
-ENV = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
 
 
 def smoke(root: Path, *extra: str) -> RecordConfig:
@@ -99,6 +94,7 @@ def test_labelled_and_unlabelled_frames(smoke_dataset):
     assert stats["count"] == [int((valid == 1).sum())]
 
 
+@pytest.mark.slow  # two recordings, one with two worker processes: ~45 s on 2 busy cores
 def test_same_recipe_same_dataset_images_identical(tmp_path):
     """With the lossless image dtype: identical frames, actions and labels, 1 worker or 2."""
     a = rec.record(smoke(tmp_path / "a", "--image_dtype=image"))
@@ -156,17 +152,14 @@ def test_inspection_outputs(smoke_dataset, tmp_path):
         (["--root=/etc/hostname/ds"], "not writable"),
     ],
 )
-def test_bad_arguments_fail_before_any_work(tmp_path, args, message):
+def test_bad_arguments_fail_before_any_work(tmp_path, capsys, args, message):
+    from fishbot.cli.record import main
+
     root_args = [] if any(a.startswith("--root") for a in args) else [f"--root={tmp_path / 'ds'}"]
-    proc = subprocess.run(
-        [RECORD, "--recipe=fishbot_smoke", *root_args, *args],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=120,
-    )
-    assert proc.returncode == 2
-    assert message in proc.stderr and "Traceback" not in proc.stderr
+    capsys.readouterr()
+    assert main(["--recipe=fishbot_smoke", *root_args, *args]) == 2
+    stderr = capsys.readouterr().err
+    assert message in stderr and "Traceback" not in stderr
     assert not (tmp_path / "ds").exists() and not (tmp_path / "ds.parts").exists()
 
 
@@ -181,82 +174,22 @@ def test_unknown_recipe():
         parse_args(["--recipe=nope"])
 
 
-def _args(root: Path, *extra: str) -> list[str]:
-    return [RECORD, "--recipe=fishbot_smoke", f"--root={root}", "--scenes_per_track=4", "--workers=1", *extra]
-
-
-def _start(root: Path) -> subprocess.Popen:
-    # A child inherits an ignored SIGINT (a pytest-xdist worker may have one after other tests), and
-    # Python then keeps ignoring it; start the recorder with the default disposition, as a shell does.
-    return subprocess.Popen(
-        _args(root),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-
-
-def _wait_for_scene(root: Path, proc: subprocess.Popen, name: str = "scene-00000") -> None:
-    deadline = time.time() + 300
-    while not (rec.parts_dir(root) / name / rec.SCENE_META).exists():
-        assert proc.poll() is None, proc.stderr.read()
-        assert time.time() < deadline
-        time.sleep(0.2)
-
-
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
-def test_interrupted_recording_keeps_episodes_and_resumes(tmp_path, sig):
-    root = tmp_path / "ds"
-    proc = _start(root)
-    _wait_for_scene(root, proc)
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=300)
-    finished = sorted(p.name for p in rec.parts_dir(root).glob("scene-?????"))
-    assert finished and len(finished) < 4
-    # Every finished scene is a readable dataset on its own.
-    for name in finished:
-        part = load_dataset("fishbot/smoke", rec.parts_dir(root) / name)
-        assert part.meta.total_episodes == 2 and len(part) > 0
-    if sig == signal.SIGINT:
-        assert proc.returncode == 130 and "--resume=true" in err and "Traceback" not in err
-        merged = load_dataset("fishbot/smoke", root)  # the finished episodes are merged and readable
-        assert merged.meta.total_episodes == 2 * len(finished)
-        assert not json.loads((root / "meta" / "fishbot.json").read_text())["complete"]
-    else:
-        assert proc.returncode == -signal.SIGKILL
-    # Resume to the requested count, without duplicates.
-    done = subprocess.run(_args(root, "--resume=true"), capture_output=True, text=True, env=ENV, timeout=600)
-    assert done.returncode == 0, done.stderr[-2000:]
-    fb = json.loads((root / "meta" / "fishbot.json").read_text())
-    assert fb["complete"] and len(fb["episodes"]) == 8
-    assert sorted({(e["scene"], e["fish"]) for e in fb["episodes"]}) == [
-        (s, f) for s in range(4) for f in range(2)
-    ]
-    ds = load_dataset("fishbot/smoke", root)
-    assert ds.meta.total_episodes == 8 and len(ds) == sum(e["frames"] for e in fb["episodes"])
-
-
 def test_resume_refuses_another_recipe(smoke_dataset):
     root, _ = smoke_dataset
     with pytest.raises(ValueError, match="another recipe"):
         rec.record(smoke(root, "--resume=true", "--seed=99"))
 
 
-def test_push_to_hub_offline_is_one_clear_sentence(smoke_dataset):
+def test_push_to_hub_offline_is_one_clear_sentence(smoke_dataset, capsys):
+    from fishbot.cli.record import main
+
     root, _ = smoke_dataset
-    proc = subprocess.run(
-        [RECORD, "--recipe=fishbot_smoke", f"--root={root}", "--resume=true", "--push_to_hub=true"],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=300,
-    )
-    assert proc.returncode == 1
-    errors = [line for line in proc.stderr.splitlines() if line.startswith("fishbot-record: error")]
+    capsys.readouterr()
+    assert main(["--recipe=fishbot_smoke", f"--root={root}", "--resume=true", "--push_to_hub=true"]) == 1
+    stderr = capsys.readouterr().err
+    errors = [line for line in stderr.splitlines() if line.startswith("fishbot-record: error")]
     assert len(errors) == 1 and "could not push fishbot/smoke" in errors[0] and "HF_HUB_OFFLINE" in errors[0]
-    assert "Traceback" not in proc.stderr
+    assert "Traceback" not in stderr
     assert load_dataset("fishbot/smoke", root).meta.total_episodes == 4  # nothing lost
 
 
@@ -273,16 +206,14 @@ def test_lerobot_train_dataset_factory_loads_it(smoke_dataset, tmp_path, lerobot
 
 
 def test_gate_visibility_script_counts_the_labelled_frames(smoke_root):
-    """scripts/gate_visibility.py: one row per dataset, over its labelled frames, shares in [0, 1]."""
+    """experiments/gate_visibility/run.py: one row per dataset, over its labelled frames, shares in [0, 1]."""
     import re
-    import subprocess
-    import sys
     from pathlib import Path
 
     import numpy as np
     import pandas as pd
 
-    script = Path(__file__).resolve().parents[2] / "scripts" / "gate_visibility.py"
+    script = Path(__file__).resolve().parents[2] / "experiments" / "gate_visibility" / "run.py"
     out = subprocess.run(
         [sys.executable, str(script), str(smoke_root)],
         capture_output=True,

@@ -73,7 +73,7 @@ def test_every_entry_loads_strictly_and_acts_as_registered(ref):
 def test_cards_and_scores_are_what_the_registry_and_the_benchmark_say(ref):
     e = ENTRIES[ref]
     card = (REGISTRY.folder(e) / CARD_FILE).read_text()
-    assert card == model_card(e)  # regenerate: python scripts/update_zoo.py
+    assert card == model_card(e)  # regenerate: fishbot-zoo update
     head = yaml.safe_load(card.split("---\n")[1])
     assert (
         head["library_name"] == "lerobot" and head["license"] and head["datasets"] == [e.dataset["repo_id"]]

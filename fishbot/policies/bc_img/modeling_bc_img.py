@@ -14,6 +14,13 @@ from fishbot.policies.common.policy import LossTerms, VAEPolicy
 class BCImgPolicy(VAEPolicy):
     """The paper's BC_img (``--policy.type=bc_img``).
 
+    Forward pass: ``forward`` and ``select_action`` are ``StagedPolicy``'s, in
+    ``fishbot/policies/common/policy.py``. Training: the image in [-1, 1] → this type's
+    ``representation_loss`` below (the image VAE terms of ``VAEPolicy.vae_terms``) in the representation
+    and joint stages, plus the behaviour-cloning loss of ``bc_head(encoder(image))`` in the control and
+    joint stages (``mirror_batch`` first when ``hflip_prob`` > 0). Inference: ``bc_head(encoder(image))``,
+    with the past frames' features when ``history_steps`` is set → the normalised ``[u, v, w, r]``.
+
     Args:
         config: a :class:`BCImgConfig` with its features set.
         **kwargs: ignored (LeRobot's factory passes dataset stats and metadata).

@@ -17,6 +17,13 @@ POSE_DIM = 4
 class BCRegPolicy(StagedPolicy):
     """The paper's BC_reg (``--policy.type=bc_reg``).
 
+    Forward pass: ``forward`` and ``select_action`` are ``StagedPolicy``'s, in
+    ``fishbot/policies/common/policy.py``. Training: the image in [-1, 1] → this type's
+    ``representation_loss`` below (the gate-pose regression) in the representation and joint stages, plus
+    the behaviour-cloning loss of ``bc_head(encoder(image))`` in the control and joint stages
+    (``mirror_batch`` first when ``hflip_prob`` > 0). Inference: ``bc_head(encoder(image))``, with the
+    past frames' features when ``history_steps`` is set → the normalised ``[u, v, w, r]``.
+
     Args:
         config: a :class:`BCRegConfig` with its features set.
         **kwargs: ``dataset_meta`` from ``lerobot-train`` (checked for gate labels).

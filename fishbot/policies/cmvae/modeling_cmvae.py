@@ -18,6 +18,14 @@ from fishbot.policies.common.policy import LossTerms, VAEPolicy
 class CMVAEPolicy(VAEPolicy):
     """Cross-modal VAE with a behaviour-cloning head (the paper's BC_unc; BC_con when constrained).
 
+    Forward pass: ``forward`` and ``select_action`` are ``StagedPolicy``'s, in
+    ``fishbot/policies/common/policy.py``. Training: the image in [-1, 1] → this type's
+    ``representation_loss`` below (the VAE terms of ``VAEPolicy.vae_terms`` and the gate-pose decoding) in
+    the representation and joint stages, plus the behaviour-cloning loss of ``bc_head(encoder(image))`` in
+    the control and joint stages (``mirror_batch`` first when ``hflip_prob`` > 0). Inference:
+    ``bc_head(encoder(image))``, with the past frames' features when ``history_steps`` is set → the
+    normalised ``[u, v, w, r]``.
+
     Args:
         config: a :class:`CMVAEConfig` with its features set.
         **kwargs: ``dataset_meta`` from ``lerobot-train`` (checked for gate labels).

@@ -189,8 +189,8 @@ class VAEPolicyConfig(StagedPolicyConfig):
     """Latent size (Bonatti: 10)."""
     beta: float = 0.01
     """Weight of the KL term (a correct β-VAE: KL of N(μ, σ²) against N(0, I), log σ² parametrised),
-    relative to the per-pixel image MSE. 0.01 from ``scripts/ablate_beta.py``: β >= 0.1 collapses the
-    posterior, β = 0.001 gives a latent whose gate decoding does not generalise."""
+    relative to the per-pixel image MSE. 0.01 from ``experiments/beta_ablation/run.py``: β >= 0.1
+    collapses the posterior, β = 0.001 gives a latent whose gate decoding does not generalise."""
     image_weight: float = 1.0
     """Weight of the image reconstruction MSE (on [-1, 1] pixels; Bonatti: 1)."""
 

@@ -1,0 +1,113 @@
+"""Recording throughput against the env's own stepping, side by side, same recipe, same workers.
+
+Usage: ``python scripts/speed_recording.py [--recipe fishbot_paper_train] [--workers 2]``.
+
+* **env**: every scene of the recipe rolled out (env step with FPV render + expert, frames kept in
+  memory, nothing written) by ``--workers`` processes, as the recorder's workers do;
+* **record**: ``fishbot-record`` of the same recipe into a temporary root (rollout + LeRobot episode
+  writing + video encoding + merge + card).
+
+Prints frames/s of both and the ratio record/env (goal >= 0.6). Both timings start before their
+worker pool starts; the recorder's includes its merge and dataset card.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from fishbot.cli.record import parse_args
+from fishbot.logs import quiet_third_party_logs
+from fishbot.recording.configuration import RecordConfig
+from fishbot.recording.plan import Scene, make_plan
+from fishbot.recording.recorder import record, rollout_scene
+
+
+def _rollout(args: tuple[RecordConfig, Scene]) -> int:
+    frames, _ = rollout_scene(*args)
+    return sum(len(f) for f in frames)
+
+
+def env_only(config: RecordConfig) -> tuple[int, float]:
+    """The recipe's rollouts alone, in a fresh pool of the same size.
+
+    The pool's start-up is timed, as the recorder's is.
+    """
+    plan = make_plan(config)
+    t0 = time.perf_counter()
+    with mp.get_context("spawn").Pool(config.workers, initializer=quiet_third_party_logs) as pool:
+        frames = sum(pool.imap_unordered(_rollout, [(config, s) for s in plan]))
+    return frames, time.perf_counter() - t0
+
+
+def steady_state(config: RecordConfig, parts: Path, speedups: bool = True) -> tuple[int, float, float]:
+    """One scene in this process with imports warm: rollout seconds vs LeRobot-writing seconds.
+
+    With or without fishbot's two exact speed-ups of LeRobot's episode writer.
+    """
+    import contextlib
+
+    import fishbot.recording.recorder as rec
+
+    parts.mkdir(parents=True, exist_ok=True)
+    fast = rec.fast_episode_writes
+    if not speedups:
+        rec.fast_episode_writes = lambda ds: contextlib.nullcontext()
+
+    scene = next(s for s in make_plan(config) if s.track.name == "noisy_s_curve")
+    t0 = time.perf_counter()
+    frames, meta = rollout_scene(config, scene)
+    rollout_s = time.perf_counter() - t0
+    original = rec.rollout_scene
+    rec.rollout_scene = lambda c, s: (frames, meta)  # write the frames just rolled out
+    try:
+        t1 = time.perf_counter()
+        rec.record_scene(config, scene, parts)
+        write_s = time.perf_counter() - t1
+    finally:
+        rec.rollout_scene = original
+        rec.fast_episode_writes = fast
+    return sum(len(f) for f in frames), rollout_s, write_s
+
+
+def main() -> None:
+    """Time env stepping and recording of the recipe; print both and their ratio."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--recipe", default="fishbot_paper_train")
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    quiet_third_party_logs()
+    tmp = Path(tempfile.mkdtemp(prefix="fishbot_bench_"))
+    try:
+        config = parse_args([f"--recipe={args.recipe}", f"--root={tmp / 'ds'}", f"--workers={args.workers}"])
+        env_frames, env_s = env_only(config)
+        result = record(config)
+        n, rollout_s, write_s = steady_state(config, tmp / "steady")
+        _, _, slow_write_s = steady_state(config, tmp / "steady_plain", speedups=False)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    env_fps, rec_fps = env_frames / env_s, result.frames / result.seconds
+    print(f"\nrecipe {args.recipe}, {args.workers} workers, {result.episodes} episodes")
+    print("| run | frames | seconds | frames/s |")
+    print("|---|---:|---:|---:|")
+    print(f"| env stepping (rollouts only) | {env_frames} | {env_s:.1f} | {env_fps:.0f} |")
+    print(f"| fishbot-record (write + merge) | {result.frames} | {result.seconds:.1f} | {rec_fps:.0f} |")
+    print(f"\nrecord/env = {rec_fps / env_fps:.2f}  (goal >= 0.6)")
+    print(f"15k frames would record in {15000 / rec_fps:.0f} s")
+    per_rollout, per_write = 1e3 * rollout_s / n, 1e3 * write_s / n
+    print(
+        f"\nsteady state, one scene ({n} frames), one warm process: rollout {per_rollout:.2f} ms/frame, "
+        f"LeRobot writing {per_write:.2f} ms/frame -> record/env {rollout_s / (rollout_s + write_s):.2f}"
+    )
+    print(
+        f"without fishbot's LeRobot writer speed-ups: writing {1e3 * slow_write_s / n:.2f} ms/frame "
+        f"-> record/env {rollout_s / (rollout_s + slow_write_s):.2f}"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,149 @@
+"""``fishbot-train`` end to end at toy size (2-4 steps): the two-stage schedule with a kill and resume,
+DAgger rounds (record, aggregate, fine-tune), and DAgger from a checkpoint with its own recipe, learning
+rate and kept stats. Each lerobot-train / fishbot-record is a real subprocess; fishbot-train itself runs
+in-process except once, as the installed console script."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from safetensors.torch import load_file
+
+from fishbot import schema
+from fishbot.cli import train as train_cli
+
+TOY = ["--", "--policy.device=cpu", "--num_workers=0", "--env_eval_freq=0", "--log_freq=1"]
+
+
+def fishbot_train(capfd, *args: str) -> str:
+    """``fishbot-train ARGS`` in-process; it must succeed. Returns stdout + stderr (subprocesses' too)."""
+    code = train_cli.main(list(args))
+    out, err = capfd.readouterr()
+    assert code == 0, err[-3000:]
+    return out + "\n" + err
+
+
+def test_two_stage_recipe_killed_and_resumed(smoke_root, tmp_path, capfd):
+    """Representation, then control from its checkpoint; a run killed in its second stage and rerun
+    skips the finished stage; a longer budget resumes the last stage from its checkpoint (--resume)."""
+    out = tmp_path / "run"
+    cmd = ["--policy.type=cmvae", f"--dataset.root={smoke_root}", "--representation_steps=2"]
+    cmd += ["--control_steps=2", "--save_freq=2", "--batch_size=4", f"--output_dir={out}", *TOY]
+    exe = Path(sys.executable).with_name("fishbot-train")
+    env = {**os.environ, "HF_HUB_OFFLINE": "1", "MUJOCO_GL": "egl"}
+    child = subprocess.Popen(
+        [str(exe), *cmd],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+        start_new_session=True,
+    )
+    started = []
+    try:
+        assert child.stdout is not None
+        for line in child.stdout:
+            if line.startswith("+ lerobot-train"):
+                started.append(line)
+                if len(started) == 2:  # the control stage is starting: kill everything
+                    os.killpg(child.pid, signal.SIGKILL)
+                    break
+    finally:
+        child.kill()
+        child.wait(timeout=60)
+    assert len(started) == 2 and "--policy.train_stage=control" in started[1]
+    rep = out / "representation" / "checkpoints" / "last" / "training_state" / "training_step.json"
+    assert json.loads(rep.read_text())["step"] == 2
+    assert not (out / "control" / "checkpoints" / "last").exists()
+
+    log = fishbot_train(capfd, *cmd)  # the same command again
+    assert f"= {out / 'representation'} already trained 2 steps" in log
+    assert log.count("+ lerobot-train") == 1 and "num_learnable_params=6996" in log  # stage 2: the head only
+    final = out / "control" / "checkpoints" / "last" / "pretrained_model"
+    config = json.loads((final / "config.json").read_text())
+    assert config["train_stage"] == "control" and config["pretrained_path"].endswith("pretrained_model")
+    assert f"\ncheckpoint: {final}\n" in log
+
+    longer = [c.replace("--control_steps=2", "--control_steps=4") for c in cmd]
+    log = fishbot_train(capfd, *longer)
+    assert f"= {out / 'control'}: resuming from step 2" in log and "--resume=true" in log
+    assert log.count("+ lerobot-train") == 1
+    steps = sorted(p.name for p in (out / "control" / "checkpoints").iterdir())
+    assert steps == ["000002", "000004", "last"]
+    state = out / "control" / "checkpoints" / "last" / "training_state" / "training_step.json"
+    assert json.loads(state.read_text())["step"] == 4
+
+    log = fishbot_train(capfd, *longer)  # everything done: nothing runs
+    assert "+ lerobot-train" not in log and f"\ncheckpoint: {final}\n" in log
+
+
+def test_dagger_rounds_record_aggregate_and_fine_tune(smoke_root, tmp_path, capfd):
+    """--dagger_rounds=1: train, roll the checkpoint out with the expert labelling, aggregate (with the
+    --dagger_merge data), fine-tune from the checkpoint on the aggregate."""
+    out = tmp_path / "run"
+    log = fishbot_train(
+        capfd,
+        "--policy.type=bc_full",
+        f"--dataset.root={smoke_root}",
+        "--steps=2",
+        "--batch_size=4",
+        f"--output_dir={out}",
+        "--dagger_rounds=1",
+        "--dagger_steps=2",
+        "--dagger_max_steps=15",
+        f"--dagger_merge=[{smoke_root}]",
+        *TOY,
+    )
+    round_dir = out / "dagger" / "round-1"
+    episodes = json.loads((round_dir / "data" / "meta" / "fishbot.json").read_text())["episodes"]
+    assert episodes and all(e["policy_drove"] for e in episodes) and all(e["frames"] <= 15 for e in episodes)
+    base = json.loads((smoke_root / "meta" / "info.json").read_text())["total_episodes"]
+    merged = json.loads((round_dir / "aggregate" / "meta" / "info.json").read_text())["total_episodes"]
+    assert merged == 2 * base + len(episodes)  # the training set, the merged copy of it, the round
+    final = round_dir / "train" / "checkpoints" / "last" / "pretrained_model"
+    config = json.loads((final / "config.json").read_text())
+    assert config["type"] == "bc_full" and f"\ncheckpoint: {final}\n" in log
+
+
+def test_dagger_from_a_checkpoint_with_its_own_recipe_and_learning_rate(smoke_root, tmp_path, capfd):
+    """--dagger_from: the rounds start from a given checkpoint and nothing else trains; round 1 records
+    --dagger_recipe at that recipe's own seed, and --dagger_lr sets the fine-tune's learning rate;
+    --dagger_keep_stats=true fine-tunes with the start's normalisation stats, the data's kept beside."""
+    from fishbot.cli.record import parse_args as record_args
+    from fishbot.policies.reference import save_toy_checkpoint
+
+    start = save_toy_checkpoint(tmp_path / "start", "bc_full")
+    out = tmp_path / "run"
+    cmd = ["--policy.type=bc_full", f"--dataset.root={smoke_root}", f"--dagger_from={start}"]
+    cmd += ["--dagger_recipe=fishbot_smoke", "--dagger_lr=2e-4", "--dagger_keep_stats=true"]
+    cmd += ["--batch_size=4", f"--output_dir={out}", "--dagger_steps=2", "--dagger_max_steps=15"]
+    with pytest.raises(SystemExit) as e:
+        train_cli.main([*cmd, *TOY])
+    assert e.value.code == 2 and "give --dagger_rounds >= 1" in capfd.readouterr().err and not out.exists()
+    with pytest.raises(SystemExit) as e:
+        train_cli.main([*cmd, "--dagger_rounds=1", f"--dagger_merge=[{tmp_path}]", *TOY])
+    assert e.value.code == 2 and "is not a LeRobot dataset" in capfd.readouterr().err and not out.exists()
+    fishbot_train(capfd, *cmd, "--dagger_rounds=1", *TOY)
+    assert not (out / "checkpoints").exists()  # no training of its own
+    round_dir = out / "dagger" / "round-1"
+    recorded = json.loads((round_dir / "data" / "meta" / "fishbot.json").read_text())["recipe"]
+    assert recorded["seed"] == record_args(["--recipe=fishbot_smoke"]).seed
+    train_config = round_dir / "train" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    config = json.loads(train_config.read_text())
+    assert config["optimizer"]["lr"] == 2e-4 and config["policy"]["pretrained_path"] == str(start)
+    meta = round_dir / "aggregate" / "meta"
+    own = json.loads((meta / "stats_data.json").read_text())[schema.KEY_ACTION]
+    used = json.loads((meta / "stats.json").read_text())[schema.KEY_ACTION]
+    start_stats = load_file(start / "policy_postprocessor_step_0_unnormalizer_processor.safetensors")
+    final_stats = load_file(
+        train_config.parent / "policy_postprocessor_step_0_unnormalizer_processor.safetensors"
+    )
+    for stat in ("min", "max"):
+        key = f"{schema.KEY_ACTION}.{stat}"
+        assert used[stat] == start_stats[key].tolist() != own[stat]  # the data's own range is narrower
+        assert torch.equal(final_stats[key], start_stats[key])
