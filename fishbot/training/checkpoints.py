@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from fishbot.cli.common import UsageError
+from fishbot.checks import UsageError
 
 
 def resolve_checkpoint(ref: str, flag: str = "--policy.path") -> Path:

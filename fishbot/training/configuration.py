@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fishbot.cli.common import UsageError, check_output_dir, check_positive
+from fishbot.checks import UsageError, check_output_dir, check_positive
 
 SCHEDULES = ("two_stage", "joint")
 """The training schedules (:mod:`fishbot.training.schedules`)."""
@@ -91,7 +91,7 @@ class TrainConfig:
         return Path(self.output_dir or f"outputs/train/{policy_type}")
 
     def validate(self) -> None:
-        """Check the flags that need no file (raises :class:`~fishbot.cli.common.UsageError`)."""
+        """Check the flags that need no file (raises :class:`~fishbot.checks.UsageError`)."""
         if not self.dataset.root:
             raise UsageError("--dataset.root is required: give a dataset recorded with fishbot-record")
         if self.policy.type is None and self.policy.path is None and self.dagger_from is None:

@@ -11,7 +11,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from fishbot.cli.common import UsageError
+from fishbot.checks import UsageError
 from fishbot.training.checkpoints import checkpoint_type, resolve_checkpoint
 from fishbot.training.configuration import TrainConfig
 from fishbot.training.dagger import DaggerPlan, checkpoint_stats, dagger, round_stages

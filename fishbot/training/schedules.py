@@ -23,7 +23,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fishbot.cli.common import UsageError
+from fishbot.checks import UsageError
 
 LAST = Path("checkpoints") / "last"
 """A run's last checkpoint, relative to its output folder."""

@@ -1,0 +1,48 @@
+"""Checks of user input shared by the command lines and the libraries under them (training, recording).
+
+A refused input raises :class:`UsageError` (a ``ValueError``) whose message is one sentence saying
+what was wrong and how to fix it; ``fishbot.cli.common`` prints it as the command's one error line.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+class UsageError(ValueError):
+    """Bad command-line input; the message is one sentence saying what was wrong and how to fix it."""
+
+
+def one_line(message: object) -> str:
+    """``message`` as a single line (newlines and runs of spaces collapsed)."""
+    return " ".join(str(message).split())
+
+
+def check_output_dir(path: Path, flag: str = "--output_dir") -> None:
+    """Refuse an output folder that is a file, or that sits under a file or an unwritable folder.
+
+    Nothing is created: a command calls this while it validates, and makes the folder only later.
+
+    Raises:
+        UsageError: the folder cannot be created or written.
+    """
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{flag} {path} is an existing file, not a folder; choose a folder")
+    parent = path
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UsageError(f"{flag} {path} lies under the file {parent}; choose a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"{flag} {path}: {parent} is not writable; choose a writable folder")
+
+
+def check_positive(flag: str, value: object, *, minimum: int = 1) -> None:
+    """Refuse an integer flag below ``minimum`` (or not an integer) with one sentence.
+
+    Raises:
+        UsageError: the value is not an integer >= ``minimum``.
+    """
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise UsageError(f"{flag} must be an integer >= {minimum}, got {value!r}")
