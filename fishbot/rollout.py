@@ -311,10 +311,15 @@ def load_policy_actor(
         ValueError: the folder is refused (see :meth:`PolicyActor.from_pretrained`).
     """
     from fishbot.envs.configs import FishbotEnv
-    from fishbot.policies.checkpoint import check_checkpoint, checkpoint_fingerprint
+    from fishbot.policies.checkpoint import checkpoint_fingerprint
 
-    check_checkpoint(path)  # before hashing it as a key: an incomplete folder is reported as such
-    key = (str(Path(path).resolve()), checkpoint_fingerprint(path), str(device), fpv_width, fpv_height)
+    try:
+        fingerprint = checkpoint_fingerprint(path)
+    except OSError:
+        fingerprint = ""  # an incomplete folder: from_pretrained's checks say what is missing
+    key = (str(Path(path).resolve()), fingerprint, str(device), fpv_width, fpv_height)
+    # from_pretrained runs the checkpoint checks (hashes, finite weights) once, on the first load;
+    # changed bytes give a new fingerprint, so a changed folder is loaded and checked again.
     if key not in _POLICY_ACTORS:
         env_cfg = FishbotEnv(fpv_width=fpv_width, fpv_height=fpv_height)
         _POLICY_ACTORS[key] = PolicyActor.from_pretrained(path, env_cfg, device=device)
