@@ -46,12 +46,14 @@ KEY_GATE_POSE_VALID = "observation.gate_pose_valid"
 MIRROR: dict[str, tuple[tuple[int, float, float], ...]] = {
     KEY_ACTION: ((1, -1.0, 0.0), (3, -1.0, 0.0)),
     KEY_GATE_POSE: ((1, -1.0, 0.0), (3, -1.0, -np.pi)),
+    KEY_STATE: ((1, -1.0, 0.0), (3, -1.0, 0.0), (5, -1.0, 0.0), (6, -1.0, 0.0)),
 }
 """What mirroring the camera image left to right does to the targets, as ``(index, scale, offset)``
 in raw units: sway ``v`` and yaw rate ``r`` change sign; the gate's azimuth ``θ`` changes sign and its
-relative yaw maps ``φ_rel → −φ_rel − π`` (a squarely faced gate, −π/2, stays). Surge, heave and the polar
-angle are unchanged. The world is mirrored about the fish's x–z plane, so the expert's command for the
-mirrored scene is the mirrored command."""
+relative yaw maps ``φ_rel → −φ_rel − π`` (a squarely faced gate, −π/2, stays); in the state, sway, roll
+rate, yaw rate and roll change sign. Surge, heave, pitch and the polar angle are unchanged. The world is
+mirrored about the fish's x–z plane, so the expert's command for the mirrored scene is the mirrored
+command."""
 KEY_REWARD = "next.reward"
 KEY_DONE = "next.done"
 

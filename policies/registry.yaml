@@ -46,6 +46,7 @@ entries:
     full_track_successes: 28
     fish: 30
     collisions: 128
+    fish_collisions: 125
     source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: paper
@@ -57,6 +58,7 @@ entries:
     full_track_successes: 16
     fish: 30
     collisions: 452
+    fish_collisions: 429
     source: docs/results/paper-dynamic-first-zoo/results.json
     conditions: {}
   - suite: heldout
@@ -68,6 +70,7 @@ entries:
     full_track_successes: 16
     fish: 35
     collisions: 7
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-first-zoo/results.json
     conditions:
       clear_bright:
@@ -78,6 +81,7 @@ entries:
         full_track_successes: 3
         fish: 5
         collisions: 0
+        fish_collisions: 0
       dim:
         gates_passed: 38
         gates_total: 50
@@ -86,6 +90,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 1
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -94,6 +99,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 20
         gates_total: 50
@@ -102,6 +108,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 2
+        fish_collisions: 0
       small_gates:
         gates_passed: 31
         gates_total: 50
@@ -110,6 +117,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 2
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -118,6 +126,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 33
         gates_total: 60
@@ -126,6 +135,7 @@ entries:
         full_track_successes: 1
         fish: 5
         collisions: 2
+        fish_collisions: 0
   reference_actions:
   - [1.13188, -0.00759, -0.002723, 0.024106]
   - [1.132892, 0.015713, -0.022912, 0.050799]
@@ -136,7 +146,7 @@ entries:
   - [1.139994, 0.10717, -0.13421, 0.128018]
   - [1.131043, -0.003342, 0.120322, 0.059883]
   files:
-    README.md: f9fa8c25e07ce8fa7cbfdc9aa5cbcf883dbfef3433cb0230dbd8a65702db15d0
+    README.md: 2f36ad53117573ad5c1f41814c67775ca2e0c65f50dbf22d8f1bc1cea3f9dfe0
     config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
     model.safetensors: 5b900a040413d8d2d4d983aaab8ea7040c999aaed7bd958ac630208256551353
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -241,6 +251,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 101
+    fish_collisions: 101
     source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: paper
@@ -252,6 +263,7 @@ entries:
     full_track_successes: 22
     fish: 30
     collisions: 612
+    fish_collisions: 610
     source: docs/results/paper-dynamic-first-zoo/results.json
     conditions: {}
   - suite: single
@@ -263,6 +275,7 @@ entries:
     full_track_successes: 6
     fish: 9
     collisions: 2
+    fish_collisions: 0
     source: docs/results/single-kinematic-cmvae-0.2.0/results.json
     conditions:
       circle:
@@ -273,6 +286,7 @@ entries:
         full_track_successes: 0
         fish: 3
         collisions: 2
+        fish_collisions: 0
       s_curve:
         gates_passed: 30
         gates_total: 30
@@ -281,6 +295,7 @@ entries:
         full_track_successes: 3
         fish: 3
         collisions: 0
+        fish_collisions: 0
       straight:
         gates_passed: 24
         gates_total: 24
@@ -289,6 +304,7 @@ entries:
         full_track_successes: 3
         fish: 3
         collisions: 0
+        fish_collisions: 0
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 337
@@ -298,6 +314,7 @@ entries:
     full_track_successes: 29
     fish: 35
     collisions: 11
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-first-zoo/results.json
     conditions:
       clear_bright:
@@ -308,6 +325,7 @@ entries:
         full_track_successes: 4
         fish: 5
         collisions: 3
+        fish_collisions: 0
       dim:
         gates_passed: 50
         gates_total: 50
@@ -316,6 +334,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -324,6 +343,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 50
         gates_total: 50
@@ -332,6 +352,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       small_gates:
         gates_passed: 48
         gates_total: 50
@@ -340,6 +361,7 @@ entries:
         full_track_successes: 3
         fish: 5
         collisions: 3
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -348,6 +370,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 40
         gates_total: 60
@@ -356,6 +379,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 5
+        fish_collisions: 0
   - suite: sharp
     motion_mode: kinematic
     gates_passed: 96
@@ -365,6 +389,7 @@ entries:
     full_track_successes: 5
     fish: 13
     collisions: 4
+    fish_collisions: 0
     source: docs/results/sharp-kinematic-selection/results.json
     conditions:
       circle:
@@ -375,6 +400,7 @@ entries:
         full_track_successes: 0
         fish: 3
         collisions: 2
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 95
         gates_total: 120
@@ -383,6 +409,7 @@ entries:
         full_track_successes: 5
         fish: 10
         collisions: 2
+        fish_collisions: 0
   - suite: val
     motion_mode: kinematic
     gates_passed: 881
@@ -392,6 +419,7 @@ entries:
     full_track_successes: 72
     fish: 85
     collisions: 40
+    fish_collisions: 0
     source: docs/results/val-kinematic-selection/results.json
     conditions:
       clear_bright:
@@ -402,6 +430,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 1
+        fish_collisions: 0
       dim:
         gates_passed: 50
         gates_total: 50
@@ -410,6 +439,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 1
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -418,6 +448,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 50
         gates_total: 50
@@ -426,6 +457,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       small_gates:
         gates_passed: 293
         gates_total: 300
@@ -434,6 +466,7 @@ entries:
         full_track_successes: 23
         fish: 30
         collisions: 30
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -442,6 +475,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 338
         gates_total: 360
@@ -450,6 +484,7 @@ entries:
         full_track_successes: 24
         fish: 30
         collisions: 8
+        fish_collisions: 0
   reference_actions:
   - [1.140559, -0.000198, 0.021877, -0.003247]
   - [1.139018, 0.011368, 0.033362, 0.135347]
@@ -460,7 +495,7 @@ entries:
   - [1.115645, 0.039643, -0.181696, 0.093068]
   - [1.144546, -0.00201, 0.140038, 0.016684]
   files:
-    README.md: d67d9376f8f9960fb714cd9bd2129d5ccd260e6d4b13850b068840d3927fc2fe
+    README.md: fe55598188fc823ad1bd91ee3c4b02b722bb58b576e2aba750659e8c1f7fc347
     config.json: 7293ee8a7471f7d3bfb89f16629fe32a15ad0e101520fa16eb7b52f4dc559f30
     model.safetensors: 14fbfb7800ecbe9b83a6fa456717df9609b2c7d0423c2e39cc95fa18cd4dd587
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -522,6 +557,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 105
+    fish_collisions: 105
     source: docs/results/paper-kinematic-cmvae-0.3.0/results.json
     conditions: {}
   - suite: paper
@@ -533,6 +569,7 @@ entries:
     full_track_successes: 15
     fish: 30
     collisions: 386
+    fish_collisions: 381
     source: docs/results/paper-dynamic-cmvae-0.3.0/results.json
     conditions: {}
   - suite: single
@@ -544,6 +581,7 @@ entries:
     full_track_successes: 6
     fish: 9
     collisions: 0
+    fish_collisions: 0
     source: docs/results/single-kinematic-cmvae-0.3.0/results.json
     conditions:
       circle:
@@ -554,6 +592,7 @@ entries:
         full_track_successes: 0
         fish: 3
         collisions: 0
+        fish_collisions: 0
       s_curve:
         gates_passed: 30
         gates_total: 30
@@ -562,6 +601,7 @@ entries:
         full_track_successes: 3
         fish: 3
         collisions: 0
+        fish_collisions: 0
       straight:
         gates_passed: 24
         gates_total: 24
@@ -570,6 +610,7 @@ entries:
         full_track_successes: 3
         fish: 3
         collisions: 0
+        fish_collisions: 0
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 341
@@ -579,6 +620,7 @@ entries:
     full_track_successes: 32
     fish: 35
     collisions: 1
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-cmvae-0.3.0/results.json
     conditions:
       clear_bright:
@@ -589,6 +631,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       dim:
         gates_passed: 50
         gates_total: 50
@@ -597,6 +640,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -605,6 +649,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 50
         gates_total: 50
@@ -613,6 +658,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       small_gates:
         gates_passed: 50
         gates_total: 50
@@ -621,6 +667,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 1
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -629,6 +676,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 41
         gates_total: 60
@@ -637,6 +685,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 0
+        fish_collisions: 0
   - suite: sharp
     motion_mode: kinematic
     gates_passed: 98
@@ -646,6 +695,7 @@ entries:
     full_track_successes: 7
     fish: 13
     collisions: 2
+    fish_collisions: 0
     source: docs/results/sharp-kinematic-selection/results.json
     conditions:
       circle:
@@ -656,6 +706,7 @@ entries:
         full_track_successes: 0
         fish: 3
         collisions: 1
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 98
         gates_total: 120
@@ -664,6 +715,7 @@ entries:
         full_track_successes: 7
         fish: 10
         collisions: 1
+        fish_collisions: 0
   - suite: val
     motion_mode: kinematic
     gates_passed: 893
@@ -673,6 +725,7 @@ entries:
     full_track_successes: 82
     fish: 85
     collisions: 3
+    fish_collisions: 0
     source: docs/results/val-kinematic-selection/results.json
     conditions:
       clear_bright:
@@ -683,6 +736,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       dim:
         gates_passed: 50
         gates_total: 50
@@ -691,6 +745,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -699,6 +754,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 50
         gates_total: 50
@@ -707,6 +763,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       small_gates:
         gates_passed: 300
         gates_total: 300
@@ -715,6 +772,7 @@ entries:
         full_track_successes: 30
         fish: 30
         collisions: 3
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -723,6 +781,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 343
         gates_total: 360
@@ -731,6 +790,7 @@ entries:
         full_track_successes: 27
         fish: 30
         collisions: 0
+        fish_collisions: 0
   reference_actions:
   - [1.097461, -0.001165, -0.012033, 0.024783]
   - [1.085096, 0.006159, -0.008371, 0.173187]
@@ -741,7 +801,7 @@ entries:
   - [1.092018, 0.039432, -0.1451, 0.107995]
   - [1.135396, -0.008547, 0.081776, 0.056063]
   files:
-    README.md: 407b0c6267b60e6bb9c0f06259c30c2e703eac702772f680db2585d502638eb3
+    README.md: f8bb86c9fc2867110ec1eb0e105409ab7224c54fd5f16e3503bfd3cc941200cb
     config.json: 94c3edb95d5cf5ae50b493ea10598063cfdaed0db7a508bddce75f661ca63e13
     model.safetensors: b2aa8e2bdd4e34cfeec6e26ab2428c613b4384454d9cea6486edd7626ad146b5
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -797,6 +857,7 @@ entries:
   - docs/results/heldout-kinematic-cmvae-0.4.0
   - docs/results/single-kinematic-cmvae-0.4.0
   - docs/results/val-kinematic-cmvae-0.4.0
+  - docs/results/sharp-kinematic-circle-round
   scores:
   - suite: paper
     motion_mode: kinematic
@@ -807,6 +868,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 135
+    fish_collisions: 135
     source: docs/results/paper-kinematic-cmvae-0.4.0/results.json
     conditions: {}
   - suite: paper
@@ -818,6 +880,7 @@ entries:
     full_track_successes: 23
     fish: 30
     collisions: 428
+    fish_collisions: 421
     source: docs/results/paper-dynamic-cmvae-0.4.0/results.json
     conditions: {}
   - suite: single
@@ -829,6 +892,7 @@ entries:
     full_track_successes: 6
     fish: 9
     collisions: 0
+    fish_collisions: 0
     source: docs/results/single-kinematic-cmvae-0.4.0/results.json
     conditions:
       circle:
@@ -839,6 +903,7 @@ entries:
         full_track_successes: 0
         fish: 3
         collisions: 0
+        fish_collisions: 0
       s_curve:
         gates_passed: 30
         gates_total: 30
@@ -847,6 +912,7 @@ entries:
         full_track_successes: 3
         fish: 3
         collisions: 0
+        fish_collisions: 0
       straight:
         gates_passed: 24
         gates_total: 24
@@ -855,6 +921,7 @@ entries:
         full_track_successes: 3
         fish: 3
         collisions: 0
+        fish_collisions: 0
   - suite: heldout
     motion_mode: kinematic
     gates_passed: 342
@@ -864,6 +931,7 @@ entries:
     full_track_successes: 31
     fish: 35
     collisions: 0
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-cmvae-0.4.0/results.json
     conditions:
       clear_bright:
@@ -874,6 +942,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       dim:
         gates_passed: 50
         gates_total: 50
@@ -882,6 +951,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -890,6 +960,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 50
         gates_total: 50
@@ -898,6 +969,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       small_gates:
         gates_passed: 50
         gates_total: 50
@@ -906,6 +978,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -914,6 +987,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 42
         gates_total: 60
@@ -922,6 +996,37 @@ entries:
         full_track_successes: 1
         fish: 5
         collisions: 0
+        fish_collisions: 0
+  - suite: sharp
+    motion_mode: kinematic
+    gates_passed: 92
+    gates_total: 246
+    rate: 0.37398373983739835
+    ci95: [0.3159, 0.436]
+    full_track_successes: 6
+    fish: 13
+    collisions: 0
+    fish_collisions: 0
+    source: docs/results/sharp-kinematic-circle-round/results.json
+    conditions:
+      circle:
+        gates_passed: 0
+        gates_total: 126
+        rate: 0.0
+        ci95: [0.0, 0.0296]
+        full_track_successes: 0
+        fish: 3
+        collisions: 0
+        fish_collisions: 0
+      tracks_sharp:
+        gates_passed: 92
+        gates_total: 120
+        rate: 0.7666666666666667
+        ci95: [0.6834, 0.8333]
+        full_track_successes: 6
+        fish: 10
+        collisions: 0
+        fish_collisions: 0
   - suite: val
     motion_mode: kinematic
     gates_passed: 906
@@ -931,6 +1036,7 @@ entries:
     full_track_successes: 84
     fish: 85
     collisions: 0
+    fish_collisions: 0
     source: docs/results/val-kinematic-cmvae-0.4.0/results.json
     conditions:
       clear_bright:
@@ -941,6 +1047,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       dim:
         gates_passed: 50
         gates_total: 50
@@ -949,6 +1056,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -957,6 +1065,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 50
         gates_total: 50
@@ -965,6 +1074,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       small_gates:
         gates_passed: 300
         gates_total: 300
@@ -973,6 +1083,7 @@ entries:
         full_track_successes: 30
         fish: 30
         collisions: 0
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -981,6 +1092,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 356
         gates_total: 360
@@ -989,6 +1101,7 @@ entries:
         full_track_successes: 29
         fish: 30
         collisions: 0
+        fish_collisions: 0
   reference_actions:
   - [1.085068, 0.007405, 0.01659, 0.026272]
   - [0.938646, -0.002096, 0.043734, 0.162862]
@@ -999,7 +1112,7 @@ entries:
   - [1.108582, 0.032588, -0.121453, 0.119519]
   - [1.105073, -0.001177, 0.089371, 0.04909]
   files:
-    README.md: 4b493a1e3c85054e4137410d8ae7cf82b63066be9f91a0a6e0da2ac76aba76ad
+    README.md: 7e5df9033a71bcdcd6f34c22658126969c7bcca9f6602147b41ef15a04390e1c
     config.json: 2dddcf4c6b7dce974b30aa55a009e5bd88662b323dfd3dbaa3f38a35e24b35e4
     model.safetensors: 95482ad7d5ae674b43a0606573c2893ef967cee37441ae890c950cdeb7741be4
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1007,6 +1120,353 @@ entries:
     policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
     policy_preprocessor_step_3_normalizer_processor.safetensors: ed32056e1bc33ff23e2941d09a11caf7386cbd1ee6a6a52e069670f89a8112f5
     train_config.json: 913bbf09ae783173c253b45d522f42b446fc9807397e9d32efc522dc9dfad525
+- name: cmvae_circle
+  version: 0.1.0
+  policy_type: cmvae
+  strategy: BC_unc
+  summary: 'A specialist of the paper''s circle: BC_unc with a memory of its own motion, cmvae 0.4.0 with its head
+    also reading the body velocity [u, v, w, r] (--policy.state_inputs, a branch that starts at zero), after two
+    DAgger rounds where the next gate leaves the view (the circle from its centre, long sharp tracks and dynamic
+    mode, then the circle again from the first round''s policy), without mirroring. It flies the circle from its
+    centre, 3 laps, and loses part of the rest (paper suite, val): for the broad policy keep cmvae 0.4.0.'
+  dataset:
+    recipe: fishbot_circle_dagger
+    repo_id: fishbot/broad_train
+    scenes: 160
+    frames: 247070
+    description: Round 2 of this recipe (36 circle starts, 49,560 frames, round 1's policy driving 70 % of the fish)
+      merged with round 1 (fishbot_outofview_dagger, 36 scenes, 77,271 frames, and fishbot_dynamic_dagger, 24 scenes,
+      41,230 frames, cmvae 0.4.0 driving 70 %) and fishbot_broad_train (64 scenes, 79,009 frames); the merge keeps
+      the broad set's repo id.
+    commands:
+    - fishbot-record --recipe=fishbot_broad_train --root=outputs/datasets/fishbot/broad_train
+    - '# the DAgger rounds are recorded and merged by the training commands below'
+    recipe_sha256: 708e244d49c709c2cca0456e32c9e93aa3fef52aee90a23f8b91536b4ab14847
+  training:
+    steps: 1000
+    wall_time_s: 3025
+    commands:
+    - '# round 1 from cmvae@0.4.0 (the noflip run of experiments/out_of_view/run.sh, 1500 steps)'
+    - fishbot-train --dataset.root=outputs/datasets/fishbot/broad_train --dagger_from=cmvae@0.4.0 \
+    - '  --dagger_recipe=fishbot_outofview_dagger --dagger_extra_recipes=''[fishbot_dynamic_dagger]'' \'
+    - '  --dagger_rounds=1 --dagger_beta=0.7 --dagger_steps=1500 --dagger_lr=1e-4 --dagger_keep_stats=true \'
+    - '  --save_freq=500 --output_dir=outputs/train/memory/cmvae_outofview_noflip \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100 --policy.hflip_prob=0 ''--policy.state_inputs=[u,v,w,r]'''
+    - '# round 2 from its step 1500; this entry is step 1000 of this run'
+    - fishbot-train --dataset.root=outputs/datasets/fishbot/broad_train \
+    - '  --dagger_from=outputs/train/memory/cmvae_outofview_noflip/dagger/round-1/train/checkpoints/001500/pretrained_model
+      \'
+    - '  --dagger_recipe=fishbot_circle_dagger --dagger_rounds=1 --dagger_beta=0.7 --dagger_steps=1500 \'
+    - '  --dagger_lr=1e-4 --dagger_keep_stats=true --dagger_merge="[outputs/train/memory/cmvae_outofview_noflip/dagger/round-1/data,outputs/train/memory/cmvae_outofview_noflip/dagger/round-1/data-fishbot_dynamic_dagger]"
+      \'
+    - '  --save_freq=500 --output_dir=outputs/train/memory/cmvae_circle \'
+    - '  -- --policy.device=cpu --num_workers=1 --log_freq=100 --policy.hflip_prob=0 ''--policy.state_inputs=[u,v,w,r]'''
+    notes: 'Wall time from an empty disk with cmvae 0.4.0 from the zoo, on the 2-core CPU: broad recording 313 s,
+      round 1 recordings 597 s, its aggregate about 380 s, its fine-tune 617 s (beside benchmark runs), round 2
+      recording 325 s, its aggregate 392 s, its fine-tune 401 s (1500 steps; this is step 1000): 3025 s. With 0.4.0''s
+      own chain (0.2.0 to 0.4.0, as their cards give it, not re-run) about 1 h 50 min. Chosen on the sharp suite
+      (its circle trials and sharp tracks), against the run''s other two checkpoints and the nine checkpoints of
+      the three round-1 runs, before its one val run and its one test run. Val was not the selection suite here:
+      it has no circle, and on it this entry falls below cmvae 0.4.0 (docs/experiments/out-of-view.md).'
+  limits:
+  - The paper suite passes 362 of 450 gates (0.4.0 450); the fish that fail all stall after gate 4 of the noisy
+    S-track. Val passes 87.7 % (0.4.0 99.6 %), small gates and sharp tracks worst.
+  - Sharp random tracks stay where 0.4.0 had them (91 of 120 sharp-suite gates against 92); after a hairpin the
+    next gate lies outside the view, and neither the motion memory nor the DAgger rounds teach which way it lies.
+  - The circle is learned for the paper's counter-clockwise circle; the training data has no mirrored circle.
+  - Schools still touch (the fish-fish column of the paper suite); a fish cannot see its lane from its camera.
+  hub_repo: fishbot/fishbot-cmvae-circle
+  reports:
+  - docs/results/paper-kinematic-cmvae_circle-0.1.0
+  - docs/results/paper-dynamic-cmvae_circle-0.1.0
+  - docs/results/single-kinematic-cmvae_circle-0.1.0
+  - docs/results/school-kinematic-cmvae_circle-0.1.0
+  - docs/results/sharp-kinematic-circle-round
+  - docs/results/val-kinematic-cmvae_circle-0.1.0
+  - docs/results/test-kinematic-cmvae_circle-0.1.0
+  scores:
+  - suite: paper
+    motion_mode: kinematic
+    gates_passed: 362
+    gates_total: 450
+    rate: 0.8044444444444444
+    ci95: [0.7653, 0.8384]
+    full_track_successes: 22
+    fish: 30
+    collisions: 96
+    fish_collisions: 86
+    source: docs/results/paper-kinematic-cmvae_circle-0.1.0/results.json
+    conditions: {}
+  - suite: paper
+    motion_mode: dynamic
+    gates_passed: 363
+    gates_total: 450
+    rate: 0.8066666666666666
+    ci95: [0.7676, 0.8405]
+    full_track_successes: 20
+    fish: 30
+    collisions: 492
+    fish_collisions: 488
+    source: docs/results/paper-dynamic-cmvae_circle-0.1.0/results.json
+    conditions: {}
+  - suite: single
+    motion_mode: kinematic
+    gates_passed: 180
+    gates_total: 180
+    rate: 1.0
+    ci95: [0.9791, 1.0]
+    full_track_successes: 9
+    fish: 9
+    collisions: 4
+    fish_collisions: 0
+    source: docs/results/single-kinematic-cmvae_circle-0.1.0/results.json
+    conditions:
+      circle:
+        gates_passed: 126
+        gates_total: 126
+        rate: 1.0
+        ci95: [0.9704, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 0
+        fish_collisions: 0
+      s_curve:
+        gates_passed: 30
+        gates_total: 30
+        rate: 1.0
+        ci95: [0.8865, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 3
+        fish_collisions: 0
+      straight:
+        gates_passed: 24
+        gates_total: 24
+        rate: 1.0
+        ci95: [0.862, 1.0]
+        full_track_successes: 3
+        fish: 3
+        collisions: 1
+        fish_collisions: 0
+  - suite: school
+    motion_mode: kinematic
+    gates_passed: 250
+    gates_total: 378
+    rate: 0.6613756613756614
+    ci95: [0.6123, 0.7072]
+    full_track_successes: 4
+    fish: 9
+    collisions: 25
+    fish_collisions: 24
+    source: docs/results/school-kinematic-cmvae_circle-0.1.0/results.json
+    conditions: {}
+  - suite: sharp
+    motion_mode: kinematic
+    gates_passed: 216
+    gates_total: 246
+    rate: 0.8780487804878049
+    ci95: [0.8312, 0.9132]
+    full_track_successes: 8
+    fish: 13
+    collisions: 2
+    fish_collisions: 0
+    source: docs/results/sharp-kinematic-circle-round/results.json
+    conditions:
+      circle:
+        gates_passed: 125
+        gates_total: 126
+        rate: 0.9920634920634921
+        ci95: [0.9564, 0.9986]
+        full_track_successes: 2
+        fish: 3
+        collisions: 2
+        fish_collisions: 0
+      tracks_sharp:
+        gates_passed: 91
+        gates_total: 120
+        rate: 0.7583333333333333
+        ci95: [0.6745, 0.8261]
+        full_track_successes: 6
+        fish: 10
+        collisions: 0
+        fish_collisions: 0
+  - suite: val
+    motion_mode: kinematic
+    gates_passed: 798
+    gates_total: 910
+    rate: 0.8769230769230769
+    ci95: [0.854, 0.8967]
+    full_track_successes: 61
+    fish: 85
+    collisions: 19
+    fish_collisions: 0
+    source: docs/results/val-kinematic-cmvae_circle-0.1.0/results.json
+    conditions:
+      clear_bright:
+        gates_passed: 49
+        gates_total: 50
+        rate: 0.98
+        ci95: [0.895, 0.9965]
+        full_track_successes: 4
+        fish: 5
+        collisions: 3
+        fish_collisions: 0
+      dim:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+        fish_collisions: 0
+      large_gates:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 1
+        fish_collisions: 0
+      murky_green:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+        fish_collisions: 0
+      small_gates:
+        gates_passed: 232
+        gates_total: 300
+        rate: 0.7733333333333333
+        ci95: [0.7227, 0.8171]
+        full_track_successes: 16
+        fish: 30
+        collisions: 8
+        fish_collisions: 0
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+        fish_collisions: 0
+      tracks_sharp:
+        gates_passed: 317
+        gates_total: 360
+        rate: 0.8805555555555555
+        ci95: [0.843, 0.9101]
+        full_track_successes: 21
+        fish: 30
+        collisions: 7
+        fish_collisions: 0
+  - suite: test
+    motion_mode: kinematic
+    gates_passed: 437
+    gates_total: 485
+    rate: 0.9010309278350516
+    ci95: [0.8712, 0.9245]
+    full_track_successes: 32
+    fish: 40
+    collisions: 12
+    fish_collisions: 0
+    source: docs/results/test-kinematic-cmvae_circle-0.1.0/results.json
+    conditions:
+      clear_bright:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 3
+        fish_collisions: 0
+      dim:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+        fish_collisions: 0
+      large_gates:
+        gates_passed: 49
+        gates_total: 50
+        rate: 0.98
+        ci95: [0.895, 0.9965]
+        full_track_successes: 4
+        fish: 5
+        collisions: 1
+        fish_collisions: 0
+      murky_green:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 0
+        fish_collisions: 0
+      small_gates:
+        gates_passed: 43
+        gates_total: 50
+        rate: 0.86
+        ci95: [0.7381, 0.9305]
+        full_track_successes: 4
+        fish: 5
+        collisions: 1
+        fish_collisions: 0
+      tracks_gentle:
+        gates_passed: 50
+        gates_total: 50
+        rate: 1.0
+        ci95: [0.9287, 1.0]
+        full_track_successes: 5
+        fish: 5
+        collisions: 2
+        fish_collisions: 0
+      tracks_long:
+        gates_passed: 87
+        gates_total: 125
+        rate: 0.696
+        ci95: [0.6105, 0.7698]
+        full_track_successes: 1
+        fish: 5
+        collisions: 3
+        fish_collisions: 0
+      tracks_sharp:
+        gates_passed: 58
+        gates_total: 60
+        rate: 0.9666666666666667
+        ci95: [0.8864, 0.9908]
+        full_track_successes: 3
+        fish: 5
+        collisions: 2
+        fish_collisions: 0
+  reference_actions:
+  - [1.093083, -0.005377, -0.030697, -0.012573]
+  - [1.056391, 0.003042, 0.075207, 0.010994]
+  - [1.031786, 0.010545, 0.145526, -0.231278]
+  - [1.126954, -0.034797, -0.014609, -0.241989]
+  - [1.128154, -0.003863, 0.170469, 0.055357]
+  - [1.147484, -0.002686, 0.266338, -0.008184]
+  - [1.109536, 0.015904, -0.078458, 0.086382]
+  - [1.1294, 0.011032, 0.059634, 0.065278]
+  files:
+    README.md: 3f3ce5945f6866ac7958245121bc3c49943881d9bc11a199605d719f330d06c9
+    config.json: fa60c16152845c20ecea09f09bb79c941e2860b935fc7102e26230d6d82c4d56
+    model.safetensors: 8a19926cd82037e51b9d022580bb257efc6140c056e167681a2c187e86e59981
+    policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
+    policy_postprocessor_step_0_unnormalizer_processor.safetensors: a1b269ecb4cce10cc80522273d686745a1a14e1f407233cac4ffbf7777cdbe37
+    policy_preprocessor.json: c27b6e235d166e91eec860bbe170ad8db4e73c9d2b0a74f89888607efcf53cc4
+    policy_preprocessor_step_3_normalizer_processor.safetensors: aa7ccbcc93feb17eaf2acf3772b20f6341192058a31069a30819132e935a2631
+    train_config.json: 51d14254ef463e79af36261ca93d924ab006fcdab4f3b640d9d5ed0e1bb2022d
 - name: bc_con
   version: 0.1.0
   policy_type: cmvae
@@ -1047,6 +1507,7 @@ entries:
     full_track_successes: 28
     fish: 30
     collisions: 134
+    fish_collisions: 125
     source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
@@ -1058,6 +1519,7 @@ entries:
     full_track_successes: 15
     fish: 35
     collisions: 15
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
@@ -1068,6 +1530,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 1
+        fish_collisions: 0
       dim:
         gates_passed: 41
         gates_total: 50
@@ -1076,6 +1539,7 @@ entries:
         full_track_successes: 3
         fish: 5
         collisions: 1
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -1084,6 +1548,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 16
         gates_total: 50
@@ -1092,6 +1557,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 3
+        fish_collisions: 0
       small_gates:
         gates_passed: 34
         gates_total: 50
@@ -1100,6 +1566,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 7
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -1108,6 +1575,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 23
         gates_total: 60
@@ -1116,6 +1584,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 3
+        fish_collisions: 0
   reference_actions:
   - [1.152694, -0.008005, 0.072663, 0.017862]
   - [1.164963, -0.011807, 0.019181, 0.02612]
@@ -1126,7 +1595,7 @@ entries:
   - [1.160221, 0.087194, -0.021139, 0.101133]
   - [1.14948, -0.011841, 0.170381, 0.039982]
   files:
-    README.md: 816ccc17e96c847135a854aedaa31093c2ee416b8a70268107b5379743c0c860
+    README.md: bc5bcc0d3b81cd63381991c980ecf4fe71e5df21adb629d695cb1fd14c646f11
     config.json: 1e30a4c2845bd93133dd086e35448a4c71e0e2511b04120929dc690dcafe9e1f
     model.safetensors: c3fbb5265c9829b48abbd8793dfaed6d4d8d737f7d5d664e662e0d8eff5b0aae
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1175,6 +1644,7 @@ entries:
     full_track_successes: 0
     fish: 30
     collisions: 301
+    fish_collisions: 177
     source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
@@ -1186,6 +1656,7 @@ entries:
     full_track_successes: 2
     fish: 35
     collisions: 53
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
@@ -1196,6 +1667,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 12
+        fish_collisions: 0
       dim:
         gates_passed: 20
         gates_total: 50
@@ -1204,6 +1676,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 3
+        fish_collisions: 0
       large_gates:
         gates_passed: 46
         gates_total: 50
@@ -1212,6 +1685,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 6
+        fish_collisions: 0
       murky_green:
         gates_passed: 18
         gates_total: 50
@@ -1220,6 +1694,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 2
+        fish_collisions: 0
       small_gates:
         gates_passed: 30
         gates_total: 50
@@ -1228,6 +1703,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 8
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 34
         gates_total: 50
@@ -1236,6 +1712,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 16
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 18
         gates_total: 60
@@ -1244,6 +1721,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 6
+        fish_collisions: 0
   reference_actions:
   - [1.167257, -0.007747, 0.051221, 0.043307]
   - [1.172613, 0.047154, 0.005158, 0.077374]
@@ -1254,7 +1732,7 @@ entries:
   - [1.160886, 0.050346, -0.099856, 0.078197]
   - [1.168322, -0.002696, 0.105393, 0.04798]
   files:
-    README.md: 9fc38cdf8c5d2b33804c15ebc3baee84599d065da1644536a905f9a89761de49
+    README.md: bd4e8096169ac76e025028e2121a0e0c59f32d654ce4d483b5eeb6a1042564ef
     config.json: 9030f1d6d734807543e881cc23325b91a7dc069b2668e7dd2fc0ef47537f2a77
     model.safetensors: feb35eda6019fce1309292d4bdd116acd9a486de464eb7b3c6109efecbdf27ff
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1301,6 +1779,7 @@ entries:
     full_track_successes: 29
     fish: 30
     collisions: 96
+    fish_collisions: 94
     source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
@@ -1312,6 +1791,7 @@ entries:
     full_track_successes: 15
     fish: 35
     collisions: 11
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
@@ -1322,6 +1802,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 2
+        fish_collisions: 0
       dim:
         gates_passed: 41
         gates_total: 50
@@ -1330,6 +1811,7 @@ entries:
         full_track_successes: 3
         fish: 5
         collisions: 0
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -1338,6 +1820,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 19
         gates_total: 50
@@ -1346,6 +1829,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 2
+        fish_collisions: 0
       small_gates:
         gates_passed: 26
         gates_total: 50
@@ -1354,6 +1838,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 4
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -1362,6 +1847,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 17
         gates_total: 60
@@ -1370,6 +1856,7 @@ entries:
         full_track_successes: 0
         fish: 5
         collisions: 3
+        fish_collisions: 0
   reference_actions:
   - [1.157867, -0.010252, 0.100831, 0.011041]
   - [1.164494, -0.007903, 0.043455, 0.058622]
@@ -1380,7 +1867,7 @@ entries:
   - [1.170344, 0.044932, -0.018584, 0.068202]
   - [1.173942, -0.007031, 0.167816, 0.021604]
   files:
-    README.md: 28a7e874a1d3b0ff309532c4c659eae55eb8d9bf0d405f42a7c3107051e7f400
+    README.md: 36f0acafbc1ce21ab850c305531d77b631589d6dba701060075cdad6e4d5a342
     config.json: b0b07631497936b54b7269e5ebed35cb9fde6dc0b226eb1b74ddba54181587b4
     model.safetensors: 49ab8cb0e61af1ef689f71aa00c73fda78b82d6560b04495cfc478fbc54adc33
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748
@@ -1428,6 +1915,7 @@ entries:
     full_track_successes: 30
     fish: 30
     collisions: 151
+    fish_collisions: 151
     source: docs/results/paper-kinematic-first-zoo/results.json
     conditions: {}
   - suite: heldout
@@ -1439,6 +1927,7 @@ entries:
     full_track_successes: 27
     fish: 35
     collisions: 1
+    fish_collisions: 0
     source: docs/results/heldout-kinematic-baselines/results.json
     conditions:
       clear_bright:
@@ -1449,6 +1938,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       dim:
         gates_passed: 42
         gates_total: 50
@@ -1457,6 +1947,7 @@ entries:
         full_track_successes: 4
         fish: 5
         collisions: 0
+        fish_collisions: 0
       large_gates:
         gates_passed: 50
         gates_total: 50
@@ -1465,6 +1956,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       murky_green:
         gates_passed: 41
         gates_total: 50
@@ -1473,6 +1965,7 @@ entries:
         full_track_successes: 4
         fish: 5
         collisions: 0
+        fish_collisions: 0
       small_gates:
         gates_passed: 38
         gates_total: 50
@@ -1481,6 +1974,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 1
+        fish_collisions: 0
       tracks_gentle:
         gates_passed: 50
         gates_total: 50
@@ -1489,6 +1983,7 @@ entries:
         full_track_successes: 5
         fish: 5
         collisions: 0
+        fish_collisions: 0
       tracks_sharp:
         gates_passed: 40
         gates_total: 60
@@ -1497,6 +1992,7 @@ entries:
         full_track_successes: 2
         fish: 5
         collisions: 0
+        fish_collisions: 0
   reference_actions:
   - [1.146639, 0.003589, 0.040967, 0.037555]
   - [1.135329, 0.007577, 0.027424, 0.180141]
@@ -1507,7 +2003,7 @@ entries:
   - [1.098728, 0.164992, -0.12969, 0.088375]
   - [1.177467, 0.010857, 0.113472, 0.083159]
   files:
-    README.md: 825f910bb53d05e7898ad034c35443b021d49e0ab78aa4b06d1d3fc14e775819
+    README.md: 73f383fdaab3ca992286118d60c1b826e16f250d0e8ddd833604b2b9acc83607
     config.json: 08494f870ce7257a894445baf545890d0c8add92a1dbf11f49a82d3c510e05b2
     model.safetensors: 44a75cebe782b917029292e93137a9528605ef8c51a5b410636c7979251c2318
     policy_postprocessor.json: 123b52dcc83a52903b63fd51f116738f240c7b6bc7b92352926c8582605fe748

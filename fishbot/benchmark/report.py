@@ -47,8 +47,9 @@ def metrics(records: list[dict[str, Any]]) -> dict[str, Any]:
         records: trial records.
 
     Returns:
-        gates passed / total, rate, its 95 % Wilson interval, full-track successes, collisions and the
-        mean completion time of the fish that passed every gate.
+        gates passed / total, rate, its 95 % Wilson interval, full-track successes, collisions (frame and
+        fish), of them the fish-fish contacts, and the mean completion time of the fish that passed
+        every gate.
     """
     fish = [f for r in records for f in r["fish"]]
     passed = sum(f["gates_passed"] for f in fish)
@@ -64,6 +65,7 @@ def metrics(records: list[dict[str, Any]]) -> dict[str, Any]:
         "ci95": [round(lo, 4), round(hi, 4)],
         "full_track_successes": sum(bool(f["success"]) for f in fish),
         "collisions": sum(f["collisions"] for f in fish),
+        "fish_collisions": sum(f["fish_collisions"] for f in fish),
         "mean_completion_time_s": round(float(np.mean(times)), 2) if times else None,
     }
 
@@ -110,6 +112,11 @@ def ci_text(ci: tuple[float, float] | list[float]) -> str:
     return f"{100 * ci[0]:.1f}–{100 * ci[1]:.1f} %"
 
 
+def per_fish(count: int | None, fish: int) -> str:
+    """A count per fish-trial as the tables print it (``4.50``; ``–`` when not counted)."""
+    return "–" if count is None or not fish else f"{count / fish:.2f}"
+
+
 def table_row(name: str, m: dict[str, Any], condition: str | None, paper: str | None) -> str:
     """One Markdown row of the table: :func:`metrics` of ``name`` (and ``condition``), paper's rate last."""
     time_s = "–" if m["mean_completion_time_s"] is None else f"{m['mean_completion_time_s']:.1f}"
@@ -120,6 +127,7 @@ def table_row(name: str, m: dict[str, Any], condition: str | None, paper: str | 
         ci_text(m["ci95"]),
         f"{m['full_track_successes']}/{m['fish']}",
         str(m["collisions"]),
+        per_fish(m.get("fish_collisions"), m["fish"]),
         time_s,
     ]
     if paper is not None:
@@ -130,7 +138,8 @@ def table_row(name: str, m: dict[str, Any], condition: str | None, paper: str | 
 def table_header(*, condition: bool, paper: bool) -> list[str]:
     """The table's two header lines (with a condition column, with the paper's column)."""
     head = ["strategy", *(["condition"] if condition else [])]
-    head += ["gates traversed", "rate", "95 % Wilson", "full-track successes", "collisions", "mean time (s)"]
+    head += ["gates traversed", "rate", "95 % Wilson", "full-track successes", "collisions"]
+    head += ["fish-fish / fish", "mean time (s)"]
     if paper:
         head.append("paper (Table 1)")
     return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

@@ -26,6 +26,14 @@ single:
     - {name: s_curve, task: s_curve, n_fish: 1, trials: 3, seed: 200, start_jitter: true}
     - {name: circle, task: circle, n_fish: 1, trials: 3, seed: 300, start_jitter: true}
 
+# Beyond the paper: its circle from the centre flown by a school of three (the paper flies it with one).
+school:
+  description: >-
+    A school of 3 fish on the paper's circle from its centre (3 laps, 3 trials with start jitter): the
+    single suite's circle with the paper suite's school, fish-fish contacts counted.
+  conditions:
+    - {name: circle, task: circle, n_fish: 3, trials: 3, seed: 330, start_jitter: true}
+
 # Held out: track seeds and water that no training recipe records (their track seeds are drawn from
 # 2**31 per scene; tests/benchmark checks none of these appears in a shipped recipe's plan).
 heldout:
@@ -108,6 +116,28 @@ val:
     - {<<: *dim, seed: 951000}
     - {<<: *small_gates, trials: 30, seed: 961000}
     - {<<: *large_gates, seed: 971000}
+
+# Sealed test: the held-out suite's conditions again with seeds of their own, and long tracks. A zoo
+# entry is chosen on `val` only; `test` is run once per entry after that, and its number goes into the
+# card as it came out (docs/evaluation.md). Nothing is tuned on it.
+test:
+  description: >-
+    Sealed test twin of the held-out suite, run once per zoo entry after it is chosen on val: its seven
+    conditions with seeds in no recipe and in no other suite, and long random tracks of 25 gates. One
+    fish, 5 trials per condition, a new track per trial.
+  conditions:
+    - {<<: *tracks_gentle, seed: 912000}
+    - {<<: *tracks_sharp, seed: 922000}
+    - {<<: *murky_green, seed: 932000}
+    - {<<: *clear_bright, seed: 942000}
+    - {<<: *dim, seed: 952000}
+    - {<<: *small_gates, seed: 962000}
+    - {<<: *large_gates, seed: 972000}
+    - name: tracks_long
+      task: "random:{seed},n_gates=25,spacing=7.5,curvature=0.07,height_noise=0.6,yaw_noise=0.25"
+      n_fish: 1
+      trials: 5
+      seed: 980000
 
 smoke:
   description: A short straight track with 2 fish (2 trials) and a short random track (tests, quick checks).

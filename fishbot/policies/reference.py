@@ -43,6 +43,8 @@ def build_policy(
     if labels:
         cfg.input_features[schema.KEY_GATE_POSE] = PolicyFeature(FeatureType.STATE, (4,))
         cfg.input_features[schema.KEY_GATE_POSE_VALID] = PolicyFeature(FeatureType.STATE, (1,))
+    if config_kwargs.get("state_inputs"):
+        cfg.input_features[schema.KEY_STATE] = PolicyFeature(FeatureType.STATE, (len(schema.STATE_NAMES),))
     cfg.output_features = {schema.KEY_ACTION: PolicyFeature(FeatureType.ACTION, (4,))}
     return get_policy_class(policy_type)(cfg)
 

@@ -67,6 +67,10 @@ class TrainConfig:
     dagger_recipe: str | None = None
     """Recipe each round records (round r at its seed + r - 1); default: the training set's own
     recording config (round r at its seed + r)."""
+    dagger_extra_recipes: list[str] = field(default_factory=list)
+    """More recipes every round records as well, each at its own seed + r - 1 into ``data-<recipe>``
+    beside the round's ``data``, and merges into its aggregate (e.g. the same rounds in dynamic mode):
+    ``'[fishbot_dynamic_dagger]'``."""
     dagger_beta: float = 1.0
     """Share of the fish the policy drives in a DAgger recording (the expert drives the others)."""
     dagger_steps: int = 1000
@@ -110,6 +114,10 @@ class TrainConfig:
             raise UsageError(f"--dagger_lr must be a number > 0, got {self.dagger_lr!r}")
         if self.dagger_merge and not self.dagger_rounds:
             raise UsageError("--dagger_merge adds data to DAgger rounds: give --dagger_rounds >= 1")
+        if self.dagger_extra_recipes and not self.dagger_rounds:
+            raise UsageError(
+                "--dagger_extra_recipes adds recordings to DAgger rounds: give --dagger_rounds >= 1"
+            )
         if self.dagger_keep_stats and not self.dagger_rounds:
             raise UsageError("--dagger_keep_stats applies to DAgger rounds: give --dagger_rounds >= 1")
         if self.dagger_from is not None:

@@ -155,6 +155,8 @@ class DaggerPlan:
     """How many rounds."""
     recipe: str | None
     """The recipe each round records; None: the training set's own recording config."""
+    extra_recipes: list[str]
+    """More recipes each round records (at their own seed + r - 1) and merges."""
     beta: float
     """Share of the fish the policy drives."""
     steps: int
@@ -221,14 +223,13 @@ def dagger(
     Returns:
         The final checkpoint.
     """
+    from fishbot.cli.record import parse_args as record_args
     from fishbot.recording import read_fishbot_meta
 
     recipe_info = read_fishbot_meta(root)["recipe"]
     seed = int(recipe_info.get("seed", 0))  # round r: seed + r, new scenes of the training recipe
     recipe = plan.recipe
     if recipe is not None:  # a recipe of its own: round r records its plan at its seed + r - 1
-        from fishbot.cli.record import parse_args as record_args
-
         seed = record_args([f"--recipe={recipe}"]).seed - 1
     else:  # the dataset's own recording config, as a recipe file
         import yaml
@@ -244,6 +245,12 @@ def dagger(
         extra = [f"--max_steps={plan.max_steps}"] if plan.max_steps else []
         record_round(recipe, seed + r, checkpoint, plan.beta, base / "data", extra)
         rounds.append(base / "data")
+        for other in plan.extra_recipes:
+            data = base / f"data-{Path(other).stem}"
+            record_round(
+                other, record_args([f"--recipe={other}"]).seed - 1 + r, checkpoint, plan.beta, data, extra
+            )
+            rounds.append(data)
         aggregate(repo_id, [root, *plan.merge, *rounds], base / "aggregate")
         if plan.keep_stats:
             pinned = pin_stats(base / "aggregate", checkpoint)

@@ -119,6 +119,7 @@ def plan(config: TrainConfig, extra: list[str] | None = None) -> TrainPlan:
         rounds = DaggerPlan(
             rounds=config.dagger_rounds,
             recipe=config.dagger_recipe,
+            extra_recipes=list(config.dagger_extra_recipes),
             beta=config.dagger_beta,
             steps=config.dagger_steps,
             max_steps=config.dagger_max_steps,
@@ -126,10 +127,11 @@ def plan(config: TrainConfig, extra: list[str] | None = None) -> TrainPlan:
             merge=merge,
             keep_stats=config.dagger_keep_stats,
         )
-        if config.dagger_recipe is not None:
-            from fishbot.cli.record import parse_args as record_args
+        from fishbot.cli.record import parse_args as record_args
 
-            record_args([f"--recipe={config.dagger_recipe}"])  # an unknown recipe: refused now
+        for recipe in [config.dagger_recipe, *config.dagger_extra_recipes]:
+            if recipe is not None:
+                record_args([f"--recipe={recipe}"])  # an unknown recipe: refused now
     result = TrainPlan(policy_type, repo_id, root, out, common, stages, dagger_from, rounds)
     runs = list(stages)
     if rounds is not None:

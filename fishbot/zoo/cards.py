@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from fishbot.benchmark.report import PAPER_TABLE1, ci_text, pct
+from fishbot.benchmark.report import PAPER_TABLE1, ci_text, pct, per_fish
 from fishbot.zoo.registry import CARD_FILE, Registry, Score, ZooEntry
 from fishbot.zoo.update import score_order
 
@@ -70,8 +70,9 @@ def front_matter(entry: ZooEntry) -> dict[str, Any]:
 def score_rows(entry: ZooEntry) -> list[str]:
     """The card's benchmark table (Markdown lines), per suite and mode, with conditions below."""
     rows = [
-        "| suite | mode | condition | gates | rate | 95 % Wilson | full runs | collisions |",
-        "|---|---|---|---|---|---|---|---|",
+        "| suite | mode | condition | gates | rate | 95 % Wilson | full runs | collisions "
+        "| fish-fish / fish |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for s in entry.scores:
         rows.append(_score_row(s, "all", s.__dict__))
@@ -83,6 +84,7 @@ def score_rows(entry: ZooEntry) -> list[str]:
 def _score_row(s: Score, condition: str, m: dict[str, Any]) -> str:
     cells = [s.suite, s.motion_mode, condition, f"{m['gates_passed']}/{m['gates_total']}", pct(m["rate"])]
     cells += [ci_text(m["ci95"]), f"{m['full_track_successes']}/{m['fish']}", str(m["collisions"])]
+    cells.append(per_fish(m.get("fish_collisions"), m["fish"]))
     return "| " + " | ".join(cells) + " |"
 
 

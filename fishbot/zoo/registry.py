@@ -182,6 +182,8 @@ class Score:
     collisions: int
     source: str
     """The ``results.json`` (in the repository) the numbers come from."""
+    fish_collisions: int | None = None
+    """Of ``collisions``, the fish-fish contacts (None: not read yet; ``fishbot-zoo update`` fills it)."""
     conditions: dict[str, dict[str, Any]] = field(default_factory=dict)
     """Per condition of a multi-condition suite: ``gates_passed``, ``gates_total``, ``rate``, ``ci95``."""
 
@@ -193,6 +195,8 @@ class Score:
             *_CONDITION_SPEC.items(),
         ):
             _require(getattr(self, name), kind, name)
+        if self.fish_collisions is not None:
+            _require(self.fish_collisions, int, "fish_collisions")
         # Frozen: normalise YAML's list and a missing mapping in place.
         object.__setattr__(self, "ci95", _require_ci95(self.ci95, "ci95"))
         conditions = {} if self.conditions is None else self.conditions
@@ -374,7 +378,7 @@ def entry_from_dict(raw: Any, where: str, index: int | None = None) -> ZooEntry:
         unknown = sorted(str(k) for k in s if k not in score_fields)
         if unknown:
             raise ZooError(f"{what} has unknown fields {unknown}; remove them")
-        lacking = [k for k, f in score_fields.items() if k not in s and k != "conditions"]
+        lacking = [k for k in score_fields if k not in s and k not in ("conditions", "fish_collisions")]
         if lacking:
             raise ZooError(f"{what} lacks {', '.join(lacking)}; add them")
         try:

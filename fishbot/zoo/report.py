@@ -12,7 +12,7 @@ from __future__ import annotations
 import posixpath
 import re
 
-from fishbot.benchmark.report import PAPER_TABLE1, ci_text, pct
+from fishbot.benchmark.report import PAPER_TABLE1, ci_text, pct, per_fish
 from fishbot.benchmark.suites import suites
 from fishbot.zoo.registry import Registry, Score, ZooEntry, ZooError
 from fishbot.zoo.update import score_order
@@ -46,6 +46,7 @@ def suite_tables(registry: Registry, page_dir: str = "docs") -> list[str]:
     for suite, mode in keys:
         paper = suite == PAPER_SUITE
         head = ["entry", "strategy", "gates", "rate", "95 % Wilson", "full runs", "collisions"]
+        head.append("fish-fish / fish")
         head += [*(["paper (Table 1)"] if paper else []), "report"]
         about = defined[suite].description if suite in defined else "(no longer in the suite file)"
         lines += [f"### `{suite}` ({mode})", "", about, ""]
@@ -57,7 +58,11 @@ def suite_tables(registry: Registry, page_dir: str = "docs") -> list[str]:
                 scored.append((e, s))
         for e, s in scored:
             cells = [e.ref, e.strategy, f"{s.gates_passed}/{s.gates_total}", pct(s.rate), ci_text(s.ci95)]
-            cells += [f"{s.full_track_successes}/{s.fish}", str(s.collisions)]
+            cells += [
+                f"{s.full_track_successes}/{s.fish}",
+                str(s.collisions),
+                per_fish(s.fish_collisions, s.fish),
+            ]
             if paper:
                 ref = PAPER_TABLE1.get(e.strategy)
                 cells.append("–" if ref is None else f"{ref:.2f} %")

@@ -153,11 +153,16 @@ def scores_for(ref: str, fingerprint: str, reports: list[str], repo: Path) -> li
             )
         summary = results["summary"][mine[0]["name"]]
         m = summary["all"]
-        conditions = {c: {k: v[k] for k in SCORE_KEYS} for c, v in summary["conditions"].items()}
+        # fish_collisions: None in a report made before the benchmark counted it apart
+        conditions = {
+            c: {**{k: v[k] for k in SCORE_KEYS}, "fish_collisions": v.get("fish_collisions")}
+            for c, v in summary["conditions"].items()
+        }
         out[key] = {
             "suite": key[0],
             "motion_mode": key[1],
             **{k: m[k] for k in SCORE_KEYS},
+            "fish_collisions": m.get("fish_collisions"),
             "source": source,
             "conditions": conditions if len(conditions) > 1 else {},
         }

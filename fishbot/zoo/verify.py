@@ -24,6 +24,9 @@ if TYPE_CHECKING:
 from fishbot.zoo.registry import REFERENCE_FRAMES_FILE, ZooEntry, ZooError, check_files
 
 SMOKE_TASK = "short"
+REFERENCE_STATE = (1.0, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0)
+"""``observation.state`` beside each reference frame, for checkpoints whose head reads the fish's motion
+(``state_inputs``): cruising at 1 m/s, turning left at 0.2 rad/s on even frames and right on odd ones."""
 """The smoke flight's track: a short straight of 3 gates, one fish."""
 
 
@@ -85,7 +88,12 @@ def reference_actions(actor: PolicyActor, frames: np.ndarray) -> np.ndarray:
 
     actor.policy.reset()
     image = torch.from_numpy(frames).permute(0, 3, 1, 2).float() / 255.0  # as preprocess_observation
-    batch = actor.preprocessor({schema.KEY_IMAGE: image, "task": [""] * len(frames)})
+    observation: dict[str, Any] = {schema.KEY_IMAGE: image, "task": [""] * len(frames)}
+    if schema.KEY_STATE in actor.policy.config.input_features:
+        state = torch.tensor(REFERENCE_STATE).repeat(len(frames), 1)
+        state[1::2, schema.STATE_NAMES.index("r")] *= -1
+        observation[schema.KEY_STATE] = state
+    batch = actor.preprocessor(observation)
     with torch.inference_mode():
         action = actor.policy.select_action(batch)
     return actor.postprocessor(action).cpu().numpy()

@@ -36,7 +36,7 @@ def toy_checkpoint(tmp_path_factory):
 
 
 def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
-    assert {"paper", "single", "heldout", "sharp", "val", "smoke"} <= set(suites())
+    assert {"paper", "single", "heldout", "sharp", "val", "test", "smoke"} <= set(suites())
     paper = get_suite("paper")
     assert paper.conditions[0].task == "noisy_s_curve" and paper.conditions[0].n_fish == 3
     assert sum(c.n_fish * c.trials for c in paper.conditions) * 15 == 450  # Table 1's traversals
@@ -64,6 +64,17 @@ def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
     val_seeds = {c.track_spec(k).seed for c in val.conditions for k in range(c.trials)}
     assert len(val_seeds) == sum(c.trials for c in val.conditions) and not val_seeds & (heldout | sharp_seeds)
     assert not {("random", seed) for seed in val_seeds} & recorded
+    # The sealed test suite: the held-out conditions on tracks new to all of the above, and long tracks.
+    test = get_suite("test")
+    assert [c.name for c in test.conditions] == [*(c.name for c in held.conditions), "tracks_long"]
+    for t, h in zip(test.conditions, held.conditions, strict=False):
+        assert (t.task, t.water, t.n_fish, t.trials) == (h.task, h.water, h.n_fish, h.trials)
+    long_tracks = [test.conditions[-1].track_spec(k) for k in range(test.conditions[-1].trials)]
+    assert all(s.n_gates >= 25 for s in long_tracks)
+    test_seeds = {c.track_spec(k).seed for c in test.conditions for k in range(c.trials)}
+    assert len(test_seeds) == sum(c.trials for c in test.conditions)
+    assert not test_seeds & (heldout | sharp_seeds | val_seeds)
+    assert not {("random", seed) for seed in test_seeds} & recorded
 
 
 def test_unknown_suite_names_the_valid_ones():

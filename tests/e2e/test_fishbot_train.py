@@ -147,3 +147,50 @@ def test_dagger_from_a_checkpoint_with_its_own_recipe_and_learning_rate(smoke_ro
         key = f"{schema.KEY_ACTION}.{stat}"
         assert used[stat] == start_stats[key].tolist() != own[stat]  # the data's own range is narrower
         assert torch.equal(final_stats[key], start_stats[key])
+
+
+def test_dagger_with_extra_recipes_warm_starts_a_motion_memory(smoke_root, tmp_path, capfd):
+    """--dagger_extra_recipes records each recipe beside the round's own and merges them all; a fine-tune
+    with --policy.state_inputs starts from a checkpoint without the motion branch (at zero) and trains it."""
+    first = tmp_path / "first"
+    fishbot_train(
+        capfd,
+        "--policy.type=bc_img",
+        "--schedule=joint",
+        f"--dataset.root={smoke_root}",
+        "--steps=2",
+        "--batch_size=4",
+        f"--output_dir={first}",
+        *TOY,
+    )
+    start = first / "checkpoints" / "last" / "pretrained_model"
+    out = tmp_path / "run"
+    log = fishbot_train(
+        capfd,
+        f"--dataset.root={smoke_root}",
+        f"--dagger_from={start}",
+        "--dagger_rounds=1",
+        "--dagger_recipe=fishbot_smoke",
+        "--dagger_extra_recipes=[fishbot_smoke]",
+        "--dagger_steps=2",
+        "--dagger_max_steps=15",
+        "--batch_size=4",
+        f"--output_dir={out}",
+        *TOY,
+        "--policy.state_inputs=[u,v,w,r]",
+    )
+    round_dir = out / "dagger" / "round-1"
+    own = json.loads((round_dir / "data" / "meta" / "info.json").read_text())["total_episodes"]
+    extra = json.loads((round_dir / "data-fishbot_smoke" / "meta" / "info.json").read_text())[
+        "total_episodes"
+    ]
+    base = json.loads((smoke_root / "meta" / "info.json").read_text())["total_episodes"]
+    merged = json.loads((round_dir / "aggregate" / "meta" / "info.json").read_text())["total_episodes"]
+    assert own and extra and merged == base + own + extra
+    assert "no state_inputs branch; it starts at zero" in log
+    final = round_dir / "train" / "checkpoints" / "last" / "pretrained_model"
+    assert json.loads((final / "config.json").read_text())["state_inputs"] == ["u", "v", "w", "r"]
+    weights = load_file(final / "model.safetensors")
+    assert weights["state_proj.weight"].shape == (256, 4) and weights["state_proj.weight"].abs().max() > 0
+    before = load_file(start / "model.safetensors")
+    assert set(weights) - set(before) == {"state_proj.weight"}

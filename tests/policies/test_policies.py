@@ -317,7 +317,9 @@ def settable_fields(config_cls):
 )
 def test_a_config_holds_only_the_fields_its_type_uses(tmp_path, policy_type, fields):
     common = {"encoder_channels", "optimizer_lr", "normalization_mapping"}
-    common |= {"action_weight", "history_steps", "hflip_prob"} if "train_stage" in fields else set()
+    common |= (
+        {"action_weight", "history_steps", "hflip_prob", "state_inputs"} if "train_stage" in fields else set()
+    )
     config_cls = PreTrainedConfig.get_choice_class(policy_type)
     assert settable_fields(config_cls) - BASE_FIELDS == common | fields
     build_policy(policy_type).config._save_pretrained(tmp_path)
@@ -358,7 +360,7 @@ def test_an_old_checkpoint_loads_strictly_and_acts_the_same(tmp_path, case):
     assert dropped == set(type(loaded.config).legacy_fields)
     assert all(getattr(loaded.config, name) is None for name in dropped)  # accepted, not kept
     loaded.config._save_pretrained(tmp_path)  # and not written again; fields added since get their defaults
-    added = {"history_steps", "hflip_prob"} & settable_fields(type(loaded.config))
+    added = {"history_steps", "hflip_prob", "state_inputs"} & settable_fields(type(loaded.config))
     assert set(json.loads((tmp_path / "config.json").read_text())) == set(old_config) - dropped | added
     assert all(not getattr(loaded.config, name) for name in added)  # defaults: no memory, no mirroring
     image = {schema.KEY_IMAGE: reference_batch()[schema.KEY_IMAGE]}

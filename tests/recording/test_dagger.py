@@ -23,15 +23,15 @@ def toy_checkpoint(tmp_path_factory):
     return save_toy_checkpoint(tmp_path_factory.mktemp("ckpt") / "pretrained_model", "bc_full")
 
 
-def dagger_args(root, ckpt, beta="1.0"):
+def dagger_args(root, ckpt, beta="1.0", track="short", n_fish=2, max_steps=40):
     return [
         "--recipe=fishbot_smoke",
-        "--tracks=[short]",
+        f"--tracks=[{track}]",
         "--scenes_per_track=1",
         "--unlabelled_fraction=0.0",
         "--random_tracks.scenes=0",
-        "--n_fish=2",
-        "--max_steps=40",
+        f"--n_fish={n_fish}",
+        f"--max_steps={max_steps}",
         "--workers=1",
         f"--policy_path={ckpt}",
         f"--dagger_beta={beta}",
@@ -51,6 +51,22 @@ def scene_env(config, scene):
     )
 
 
+def learner_and_expert(config, checkpoint):
+    """The plan's first scene driven by the checkpoint alone (beta = 1), here by hand, and the expert's
+    own clean command on every state it visits: the episode and the commands (steps, fish, 4)."""
+    from fishbot.envs.configs import FishbotEnv
+
+    scene = make_plan(config)[0]
+    env = scene_env(config, scene)
+    policy = PolicyActor.from_pretrained(checkpoint, FishbotEnv(), device="cpu")
+    episode = rollout(env, policy, seed=scene.seed, keep=("infos",))
+    expert = GateExpert.for_env(env)
+    expert.reset()
+    clean = np.stack([expert.act(i["fish_pose"], i["target_gate"]) for i in episode.infos[:-1]])
+    env.close()
+    return episode, clean
+
+
 def test_a_dagger_round_stores_the_experts_command_on_the_learners_states(toy_checkpoint, tmp_path):
     config = parse_args(dagger_args(tmp_path / "ds", toy_checkpoint))
     record(config)
@@ -59,18 +75,7 @@ def test_a_dagger_round_stores_the_experts_command_on_the_learners_states(toy_ch
     meta = json.loads((root / "meta" / "fishbot.json").read_text())
     assert [e["policy_drove"] for e in meta["episodes"]] == [True, True]
 
-    # The same scene driven by the checkpoint alone (beta = 1), here by hand, and the expert's own
-    # clean command computed on every state it visits.
-    scene = make_plan(config)[0]
-    env = scene_env(config, scene)
-    from fishbot.envs.configs import FishbotEnv
-
-    policy = PolicyActor.from_pretrained(toy_checkpoint, FishbotEnv(), device="cpu")
-    episode = rollout(env, policy, seed=scene.seed, keep=("infos",))
-    expert = GateExpert.for_env(env)
-    expert.reset()
-    clean = np.stack([expert.act(i["fish_pose"], i["target_gate"]) for i in episode.infos[:-1]])
-    env.close()
+    episode, clean = learner_and_expert(config, toy_checkpoint)
     for fish in range(config.n_fish):
         rows = data[data["episode_index"] == fish]
         stored = np.stack(rows[schema.KEY_ACTION].to_numpy())
@@ -82,6 +87,28 @@ def test_a_dagger_round_stores_the_experts_command_on_the_learners_states(toy_ch
         assert (np.stack(rows[schema.KEY_GATE_POSE_VALID].to_numpy()) == 1.0).all()
         poses = np.stack(rows[schema.KEY_GATE_POSE].to_numpy())
         assert np.isfinite(poses).all() and (poses[:, 0] > 0).all()  # a distance to the next gate
+
+
+def test_on_states_where_the_gate_is_out_of_view_the_round_stores_the_experts_turn(toy_checkpoint, tmp_path):
+    """The circle from its centre, the toy learner driving: where its next gate lies beyond the camera's
+    half field of view, the stored label is still the expert's command for that very state."""
+    from fishbot.sim.scene import SceneConfig
+
+    config = parse_args(dagger_args(tmp_path / "ds", toy_checkpoint, track="circle", n_fish=1, max_steps=120))
+    record(config)
+    data = pd.concat(pd.read_parquet(p) for p in sorted((tmp_path / "ds" / "data").rglob("*.parquet")))
+    stored = np.stack(data[schema.KEY_ACTION].to_numpy())
+    azimuth = np.stack(data[schema.KEY_GATE_POSE].to_numpy())[:, schema.GATE_POSE_NAMES.index("theta")]
+    out_of_view = np.abs(azimuth) > np.radians(SceneConfig.fpv_fovy / 2)
+    assert out_of_view.sum() >= 10, "the toy learner should lose the gate on the circle"
+
+    episode, clean = learner_and_expert(config, toy_checkpoint)
+    clean = clean[:, 0]
+    assert len(stored) == episode.done_step[0]
+    np.testing.assert_allclose(stored[out_of_view], clean[: len(stored)][out_of_view], atol=1e-6)
+    # There the expert turns towards the gate it cannot see: the yaw rate has the azimuth's sign.
+    yaw = stored[out_of_view, schema.ACTION_NAMES.index("r")]
+    assert (np.sign(yaw) == np.sign(azimuth[out_of_view])).mean() > 0.9
 
 
 def test_beta_zero_is_the_expert_recording(toy_checkpoint, tmp_path):

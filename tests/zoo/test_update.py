@@ -190,9 +190,14 @@ def test_registry_commands_run_from_a_wheel_install():
         lines = [*e.dataset["commands"], *e.training["commands"]]
         lines += e.finetuning["commands"] if e.finetuning else []
         assert not any("scripts/" in line for line in lines), e.ref
-        argv = shlex.split(" ".join(line.rstrip("\\").strip() for line in e.training["commands"]))
-        assert argv[0] == "fishbot-train", e.ref
-        config, extra = parse_args(argv[1:])
-        assert config.dataset.root and extra[:1] == ["--policy.device=cpu"], e.ref
-        if config.dagger_from:
-            REGISTRY.resolve(config.dagger_from)  # NAME@VERSION of an entry
+        # One or more fishbot-train commands (a chain), with comment lines between them.
+        text = " ".join(
+            line.rstrip("\\").strip() for line in e.training["commands"] if not line.startswith("#")
+        )
+        commands = [shlex.split(c) for c in text.split("fishbot-train ")[1:]]
+        assert commands and text.startswith("fishbot-train "), e.ref
+        for argv in commands:
+            config, extra = parse_args(argv)
+            assert config.dataset.root and extra[:1] == ["--policy.device=cpu"], e.ref
+            if config.dagger_from and "@" in config.dagger_from:
+                REGISTRY.resolve(config.dagger_from)  # NAME@VERSION of an entry

@@ -136,6 +136,13 @@ class StagedPolicyConfig(ImagePolicyConfig):
     (e.g. ``[5,15]``: 0.5 s and 1.5 s ago at 10 Hz). ``()`` reads the current frame only. The past
     frames' representations are not trained through the head (no gradient), and before an episode's first
     step the first frame stands in for them, as LeRobot pads a training sample at an episode start."""
+    state_inputs: tuple[str, ...] = ()
+    """Memory of the fish's own motion: the ``observation.state`` components (``schema.STATE_NAMES``,
+    e.g. ``[u,v,w,r]``) the behaviour-cloning head reads beside the image's representation. In kinematic
+    mode the body velocity is the command executed last, so the head knows which way the fish was
+    turning when the gate left its view. They enter through a branch added to the head's first layer and
+    initialised to zero, so a checkpoint trained without them fine-tunes from exactly its own actions
+    (``--policy.path=... --policy.state_inputs=[u,v,w,r]``). ``()`` reads no state."""
     hflip_prob: float = 0.0
     """Training only: the share of each batch mirrored left to right, the image together with its action
     and gate-pose targets (``schema.MIRROR``), so that a gate at the image's left edge teaches the same
@@ -154,8 +161,37 @@ class StagedPolicyConfig(ImagePolicyConfig):
                 f"got {steps!r}"
             )
         self.history_steps = tuple(sorted(steps, reverse=True))
+        names = tuple(self.state_inputs)
+        if names[:1] == ("[",) and all(isinstance(c, str) and len(c) == 1 for c in names):
+            # LeRobot decodes a --policy.path override as JSON, where `[u,v,w,r]` is no list: it
+            # arrives as its characters. Read it as the list it spells.
+            names = tuple(n.strip() for n in "".join(names).strip("[]").split(",") if n.strip())
+        if any(n not in schema.STATE_NAMES for n in names) or len(set(names)) != len(names):
+            raise ValueError(
+                f"policy.state_inputs must be distinct names of observation.state components "
+                f"{list(schema.STATE_NAMES)} (e.g. [u,v,w,r]), got {list(names)!r}"
+            )
+        self.state_inputs = names
         if not 0.0 <= self.hflip_prob <= 1.0:
             raise ValueError(f"policy.hflip_prob must be in [0, 1], got {self.hflip_prob!r}")
+
+    @property
+    def state_indices(self) -> list[int]:
+        """Indices into ``observation.state`` of ``state_inputs``."""
+        return [schema.STATE_NAMES.index(n) for n in self.state_inputs]
+
+    def validate_features(self) -> None:
+        """As the base, and ``state_inputs`` need the ``observation.state`` feature.
+
+        Raises:
+            ValueError: no camera, or ``state_inputs`` without ``observation.state``.
+        """
+        super().validate_features()
+        if self.state_inputs and schema.KEY_STATE not in self.input_features:
+            raise ValueError(
+                f"policy.state_inputs={list(self.state_inputs)} reads '{schema.KEY_STATE}', which the "
+                f"dataset or env lacks (it has {sorted(self.input_features)}); set policy.state_inputs=[]"
+            )
 
     @property
     def observation_delta_indices(self) -> list[int] | None:

@@ -98,6 +98,68 @@ class StagedPolicy(ImagePolicy):
         self._history: list[Tensor] = []
         stats = kwargs.get("dataset_stats")
         self._mirror = mirror_maps(config, stats) if config.hflip_prob > 0 and stats is not None else None
+        self.state_proj: nn.Linear | None = None
+        if config.state_inputs:
+            width = (list(config.bc_hidden) or [self.action_dim])[0]
+            self.state_proj = nn.Linear(len(config.state_inputs), width, bias=False)
+            nn.init.zeros_(self.state_proj.weight)  # starts as the head without state (warm starts)
+        self.register_buffer(
+            "_state_index", torch.tensor(config.state_indices, dtype=torch.long), persistent=False
+        )
+
+    STATE_BRANCH = "state_proj.weight"
+    """The weight a checkpoint without ``state_inputs`` lacks; it loads with the branch at zero."""
+
+    @classmethod
+    def _load_as_safetensor(cls, model: Any, model_file: str, map_location: str, strict: bool) -> Any:
+        """Load the weights strictly, except a missing ``state_inputs`` branch (a warm start at zero).
+
+        LeRobot loads non-strictly by default; a fishbot checkpoint must match its class exactly, so
+        any other missing or unexpected weight is refused.
+
+        Raises:
+            ValueError: the file's weights do not match the policy's.
+        """
+        from safetensors import safe_open
+
+        with safe_open(model_file, framework="pt") as f:
+            keys = set(f.keys())
+        expected = set(model.state_dict())
+        missing, unexpected = expected - keys, keys - expected
+        warm = missing == {cls.STATE_BRANCH}
+        if (missing and not warm) or unexpected:
+            raise ValueError(
+                f"{model_file} does not match a {model.name} policy with this config: missing "
+                f"{sorted(missing)}, unexpected {sorted(unexpected)}; load it with the config it was "
+                "trained with (its own config.json)"
+            )
+        model = super()._load_as_safetensor(model, model_file, map_location, strict=not warm)
+        if warm:
+            print(
+                f"{model.name}: the checkpoint has no state_inputs branch; it starts at zero, so the "
+                "policy first acts as the checkpoint did",
+                flush=True,
+            )
+        return model
+
+    def head(self, features: Tensor, batch: dict[str, Tensor]) -> Tensor:
+        """The behaviour-cloning head on ``features`` and, with ``state_inputs``, the fish's motion.
+
+        Args:
+            features: what the head reads of the image(s), (B, head width).
+            batch: the preprocessed batch, whose ``observation.state`` (at the current step) is read.
+
+        Returns:
+            The normalised action (B, action_dim).
+        """
+        if self.state_proj is None:
+            return self.bc_head(features)
+        state = batch[schema.KEY_STATE]
+        # [-1, 1] over the training data's range; clamped, as the dynamic body turns faster than that.
+        state = state.index_select(-1, self._state_index).clamp(-1.0, 1.0)
+        head = self.bc_head
+        assert isinstance(head, nn.Sequential)  # fishbot's heads are ``modules.mlp``
+        return head[1:](head[0](features) + self.state_proj(state))
 
     def reset(self) -> None:
         """Forget the past frames' representations (``history_steps``): call it before each episode."""
@@ -110,6 +172,8 @@ class StagedPolicy(ImagePolicy):
             if (module := getattr(self, name, None)) is not None:
                 module.requires_grad_(not frozen)
         self.bc_head.requires_grad_(self.config.train_stage != "representation")
+        if self.state_proj is not None:
+            self.state_proj.requires_grad_(self.config.train_stage != "representation")
 
     def train(self, mode: bool = True) -> StagedPolicy:
         """``nn.Module.train``, keeping a frozen encoder in eval mode (its BatchNorm statistics fixed).
@@ -139,7 +203,9 @@ class StagedPolicy(ImagePolicy):
 
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
-        """Args: batch: a preprocessed batch (only the image is read). Returns: (B, action_dim).
+        """Args: batch: a preprocessed batch (the image, and ``observation.state`` with ``state_inputs``).
+
+        Returns: (B, action_dim).
 
         Raises:
             ValueError: with ``history_steps``, a batch size other than the episode's (no ``reset()``).
@@ -147,7 +213,7 @@ class StagedPolicy(ImagePolicy):
         features, _ = self.encoder(image_input(batch))
         steps = self.config.history_steps
         if not steps:
-            return self.bc_head(features)
+            return self.head(features, batch)
         if self._history and self._history[-1].shape != features.shape:
             raise ValueError(
                 f"this policy remembers past frames (history_steps={list(steps)}) of a batch of "
@@ -157,7 +223,7 @@ class StagedPolicy(ImagePolicy):
             self._history = [features] * steps[0]
         past = [self._history[-k] for k in steps]
         self._history = [*self._history[1:], features]
-        return self.bc_head(torch.cat([*past, features], dim=1))
+        return self.head(torch.cat([*past, features], dim=1), batch)
 
     def forward(self, batch: dict[str, Tensor], **kwargs: Any) -> tuple[Tensor, dict[str, float]]:
         """The stage's loss.
@@ -192,7 +258,7 @@ class StagedPolicy(ImagePolicy):
             head_input = features if past_features is None else torch.cat([past_features, features], dim=1)
             terms["action_loss"] = (
                 cfg.action_weight,
-                F.mse_loss(self.bc_head(head_input), batch[schema.KEY_ACTION]),
+                F.mse_loss(self.head(head_input, batch), batch[schema.KEY_ACTION]),
             )
         loss = x.new_zeros(())
         for weight, value in terms.values():
