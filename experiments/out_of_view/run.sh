@@ -49,7 +49,10 @@ fishbot-benchmark --suite=sharp --policy.path=policies/cmvae/0.4.0 --policy.path
 
 # The chosen checkpoint (circle_1000, zoo entry cmvae_circle 0.1.0): val once, then the reported suites, and the
 # sealed test suite once.
-P=$OUT/cmvae_circle/dagger/round-1/train/checkpoints/001000/pretrained_model
+# The reports name the zoo folder (tests/zoo matches a report to an entry by its path), so the
+# checkpoint goes into the zoo first; its registry entry gives the hashes `fishbot-zoo update` checks.
+P=policies/cmvae_circle/0.1.0
+mkdir -p $P && cp $OUT/cmvae_circle/dagger/round-1/train/checkpoints/001000/pretrained_model/* $P/
 for s in val single paper test school; do
   fishbot-benchmark --suite=$s --policy.path=$P '--labels=[BC_unc circle 0.1.0]' --video=false --time_env=false \
     --output_dir=docs/results/$s-kinematic-cmvae_circle-0.1.0
