@@ -18,7 +18,9 @@ $(STAMP): pyproject.toml
 setup: $(STAMP)
 
 demo: setup  ## the main job: 3 fish through the noisy S-track -> outputs/demo/
-	$(BIN)/fishbot-demo
+	@# Bytecode caching on even where the shell turns it off: torch/lerobot's imports compile ~4,000
+	@# modules (~10 s) on every run without .pyc files; with them a second run starts in ~5 s.
+	PYTHONDONTWRITEBYTECODE= $(BIN)/fishbot-demo
 
 test: setup  ## lint (incl. docstrings), type check, then the whole suite on both cores, slowest first
 	$(BIN)/ruff check fishbot tests scripts experiments lerobot_policy_fishbot

@@ -46,3 +46,19 @@ def check_positive(flag: str, value: object, *, minimum: int = 1) -> None:
     """
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise UsageError(f"{flag} must be an integer >= {minimum}, got {value!r}")
+
+
+def parse_shard(shard: str) -> tuple[int, int]:
+    """``"i/N"`` → ``(i, N)`` with ``0 <= i < N`` (``--shard`` of fishbot-record and fishbot-benchmark).
+
+    Raises:
+        UsageError: the value is not ``i/N`` with ``0 <= i < N``.
+    """
+    index, sep, count = shard.partition("/")
+    try:
+        i, n = int(index), int(count)
+    except ValueError:
+        i, n = -1, 0
+    if not sep or n < 1 or not 0 <= i < n:
+        raise UsageError(f"--shard must be i/N with 0 <= i < N (e.g. 0/4), got {shard!r}")
+    return i, n

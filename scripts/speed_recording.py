@@ -5,10 +5,11 @@ Usage: ``python scripts/speed_recording.py [--recipe fishbot_paper_train] [--wor
 * **env**: every scene of the recipe rolled out (env step with FPV render + expert, frames kept in
   memory, nothing written) by ``--workers`` processes, as the recorder's workers do;
 * **record**: ``fishbot-record`` of the same recipe into a temporary root (rollout + LeRobot episode
-  writing + video encoding + merge + card).
+  writing + video encoding + merge + card), as the recipe stores its frames (video);
+* **record, image frames**: the same with ``--image_dtype=image`` (PNG frames in the parquet).
 
-Prints frames/s of both and the ratio record/env (goal >= 0.6). Both timings start before their
-worker pool starts; the recorder's includes its merge and dataset card.
+Prints frames/s of each, record/env (goal >= 0.7) and image/video (goal >= 0.9). Every timing starts
+before its worker pool starts; a recording's includes its merge and dataset card.
 """
 
 from __future__ import annotations
@@ -44,20 +45,15 @@ def env_only(config: RecordConfig) -> tuple[int, float]:
     return frames, time.perf_counter() - t0
 
 
-def steady_state(config: RecordConfig, parts: Path, speedups: bool = True) -> tuple[int, float, float]:
+def steady_state(config: RecordConfig, parts: Path, fast_writer: bool = True) -> tuple[int, float, float]:
     """One scene in this process with imports warm: rollout seconds vs LeRobot-writing seconds.
 
-    With or without fishbot's two exact speed-ups of LeRobot's episode writer.
+    With fishbot's writer (streamed encoding and exact speed-ups) or LeRobot's plain one (PNG frames
+    written and read back); both write the same bytes.
     """
-    import contextlib
-
     import fishbot.recording.recorder as rec
 
     parts.mkdir(parents=True, exist_ok=True)
-    fast = rec.fast_episode_writes
-    if not speedups:
-        rec.fast_episode_writes = lambda ds: contextlib.nullcontext()
-
     scene = next(s for s in make_plan(config) if s.track.name == "noisy_s_curve")
     t0 = time.perf_counter()
     frames, meta = rollout_scene(config, scene)
@@ -66,11 +62,10 @@ def steady_state(config: RecordConfig, parts: Path, speedups: bool = True) -> tu
     rec.rollout_scene = lambda c, s: (frames, meta)  # write the frames just rolled out
     try:
         t1 = time.perf_counter()
-        rec.record_scene(config, scene, parts)
+        rec.record_scene(config, scene, parts, fast_writer=fast_writer)
         write_s = time.perf_counter() - t1
     finally:
         rec.rollout_scene = original
-        rec.fast_episode_writes = fast
     return sum(len(f) for f in frames), rollout_s, write_s
 
 
@@ -86,8 +81,17 @@ def main() -> None:
         config = parse_args([f"--recipe={args.recipe}", f"--root={tmp / 'ds'}", f"--workers={args.workers}"])
         env_frames, env_s = env_only(config)
         result = record(config)
+        image_config = parse_args(
+            [
+                f"--recipe={args.recipe}",
+                f"--root={tmp / 'ds_img'}",
+                f"--workers={args.workers}",
+                "--image_dtype=image",
+            ]
+        )
+        image = record(image_config)
         n, rollout_s, write_s = steady_state(config, tmp / "steady")
-        _, _, slow_write_s = steady_state(config, tmp / "steady_plain", speedups=False)
+        _, _, slow_write_s = steady_state(config, tmp / "steady_plain", fast_writer=False)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     env_fps, rec_fps = env_frames / env_s, result.frames / result.seconds
@@ -96,15 +100,17 @@ def main() -> None:
     print("|---|---:|---:|---:|")
     print(f"| env stepping (rollouts only) | {env_frames} | {env_s:.1f} | {env_fps:.0f} |")
     print(f"| fishbot-record (write + merge) | {result.frames} | {result.seconds:.1f} | {rec_fps:.0f} |")
-    print(f"\nrecord/env = {rec_fps / env_fps:.2f}  (goal >= 0.6)")
-    print(f"15k frames would record in {15000 / rec_fps:.0f} s")
+    img_fps = image.frames / image.seconds
+    print(f"| fishbot-record, image frames | {image.frames} | {image.seconds:.1f} | {img_fps:.0f} |")
+    print(f"\nrecord/env = {rec_fps / env_fps:.2f}  (goal >= 0.7)")
+    print(f"image/video = {img_fps / rec_fps:.2f}  (goal >= 0.9)")
     per_rollout, per_write = 1e3 * rollout_s / n, 1e3 * write_s / n
     print(
         f"\nsteady state, one scene ({n} frames), one warm process: rollout {per_rollout:.2f} ms/frame, "
         f"LeRobot writing {per_write:.2f} ms/frame -> record/env {rollout_s / (rollout_s + write_s):.2f}"
     )
     print(
-        f"without fishbot's LeRobot writer speed-ups: writing {1e3 * slow_write_s / n:.2f} ms/frame "
+        f"LeRobot's plain writer (PNG round trip, no speed-ups): {1e3 * slow_write_s / n:.2f} ms/frame "
         f"-> record/env {rollout_s / (rollout_s + slow_write_s):.2f}"
     )
 

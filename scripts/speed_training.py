@@ -10,9 +10,12 @@ Usage::
   the same with LeRobot's ``update_policy`` doing the step (is the training step itself slower?);
 * **lerobot-train**: the stock CLI on each ``--root`` (its frame storage, video or image, is read from
   ``meta/info.json``), with 0 and ``--num_workers`` dataloader workers; samples/s are read from its own
-  log lines (median after warm-up).
+  log lines (median after warm-up). A video recording runs three ways: through fishbot's decoded-video
+  cache (``fishbot.recording.video_cache``, on by default once LeRobot loads the fishbot plugin), through
+  LeRobot's own PyAV reader (``FISHBOT_VIDEO_CACHE_MB=0``), and through torchcodec where it can load
+  (it needs FFmpeg's shared libraries).
 
-It also prints what one ``LeRobotDataset`` item costs per storage. All runs use ``--torch_threads``
+It also prints what one ``LeRobotDataset`` item costs per storage and reader. All runs use ``--torch_threads``
 compute threads (default: torch's default, here one per core), so
 ``--torch_threads 1`` on a 2-core machine leaves one core free for a dataloader worker, as a
 many-core training machine would. Prints samples/s and the ratio to plain (goal >= 0.8).
@@ -94,26 +97,49 @@ def plain_loop(root: Path, repo_id: str, batch_size: int, steps: int, via_lerobo
     return batch_size * (steps - 5) / (time.perf_counter() - t0)
 
 
-def read_ms(root: Path, repo_id: str, n: int = 200) -> float:
-    """Milliseconds LeRobotDataset takes to return one random frame (what each dataloader item costs)."""
+def read_ms(root: Path, repo_id: str, reader: str, n: int = 300) -> float:
+    """Milliseconds LeRobotDataset takes to return one random frame (what each dataloader item costs).
+
+    ``reader``: ``cache`` (fishbot's decoded-video cache, warmed by one pass first), ``pyav`` or
+    ``torchcodec`` (LeRobot's readers).
+    """
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-    ds = LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    from fishbot.recording import video_cache
+
+    video_cache.uninstall()
+    if reader == "cache":
+        video_cache.install()
+    ds = LeRobotDataset(repo_id, root=root, video_backend="torchcodec" if reader == "torchcodec" else "pyav")
     idx = torch.randperm(len(ds), generator=torch.Generator().manual_seed(0))[:n].tolist()
-    ds[idx[0]]
+    for i in idx[:20]:
+        ds[i]
     t0 = time.perf_counter()
     for i in idx:
         ds[i]
-    return (time.perf_counter() - t0) / n * 1e3
+    ms = (time.perf_counter() - t0) / n * 1e3
+    video_cache.uninstall()
+    return ms
 
 
-def lerobot_train(root: Path, repo_id: str, batch_size: int, steps: int, workers: int, threads: int) -> float:
+def torchcodec_loads() -> bool:
+    """Whether torchcodec can load here (it needs FFmpeg's shared libraries on the system)."""
+    proc = subprocess.run([sys.executable, "-c", "import torchcodec.decoders"], capture_output=True)
+    return proc.returncode == 0
+
+
+def lerobot_train(
+    root: Path, repo_id: str, batch_size: int, steps: int, workers: int, threads: int, reader: str
+) -> float:
     """Samples per second of ``lerobot-train`` on ``root`` (timed from its step logs)."""
     exe = str(Path(sys.executable).with_name("lerobot-train"))
     env = {**os.environ, "HF_HUB_OFFLINE": "1", "OMP_NUM_THREADS": str(threads)}
+    if reader != "cache":
+        env["FISHBOT_VIDEO_CACHE_MB"] = "0"
+    backend = "torchcodec" if reader == "torchcodec" else "pyav"
     with tempfile.TemporaryDirectory() as out:
         cmd = [exe, "--policy.type=cmvae", "--policy.device=cpu", "--policy.push_to_hub=false",
-               f"--dataset.repo_id={repo_id}", f"--dataset.root={root}", "--dataset.video_backend=pyav",
+               f"--dataset.repo_id={repo_id}", f"--dataset.root={root}", f"--dataset.video_backend={backend}",
                f"--steps={steps}", f"--batch_size={batch_size}", f"--num_workers={workers}", "--log_freq=5",
                f"--save_freq={steps}", "--env_eval_freq=0", f"--output_dir={out}/run"]  # fmt: skip
         proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
@@ -148,11 +174,22 @@ def main() -> None:
     plain = rates[False]
     rows = [("plain loop, the step by LeRobot's update_policy", rates[True])]
     reads = []
+    video_readers = ["cache", "pyav"] + (["torchcodec"] if torchcodec_loads() else [])
+    names = {
+        "cache": "fishbot's decoded-video cache",
+        "pyav": "LeRobot's PyAV reader",
+        "torchcodec": "torchcodec",
+    }
     for root, repo_id in zip(roots, repo_ids, strict=True):
-        reads.append(f"{storage(root)} frames: {read_ms(root, repo_id):.2f} ms per LeRobotDataset item")
-        for workers in (0, args.num_workers):
-            rate = lerobot_train(root, repo_id, args.batch_size, args.steps, workers, args.torch_threads)
-            rows.append((f"lerobot-train, {storage(root)} frames, {workers} dataloader workers", rate))
+        kind = storage(root)
+        for reader in video_readers if kind == "video" else ["image"]:
+            label = f"{kind} frames" + (f", {names[reader]}" if kind == "video" else "")
+            reads.append(f"{label}: {read_ms(root, repo_id, reader):.2f} ms per LeRobotDataset item")
+            for workers in (0, args.num_workers):
+                rate = lerobot_train(
+                    root, repo_id, args.batch_size, args.steps, workers, args.torch_threads, reader
+                )
+                rows.append((f"lerobot-train, {label}, {workers} dataloader workers", rate))
     print(f"\nCM-VAE, batch {args.batch_size}, {args.steps} steps, torch threads {args.torch_threads}")
     print("| run | samples/s | vs plain |")
     print("|---|---:|---:|")

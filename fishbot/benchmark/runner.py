@@ -5,7 +5,9 @@ keeps those of its shard (``index % N == i``) and writes one JSON file per finis
 under ``<output_dir>/trials/``. A rerun skips the trials already on disk, so a killed run resumes and
 array jobs of a cluster can share one output folder. A policy is loaded once per strategy and driven
 through :func:`fishbot.rollout.rollout` by a :class:`~fishbot.rollout.PolicyActor`, exactly as
-``lerobot-eval`` drives it; every count comes from the env's ``info``.
+``lerobot-eval`` drives it; every count comes from the env's ``info``. With ``workers`` > 1 the chunks
+run in that many spawned processes at once (:func:`run_trials`); a chunk's result does not depend on
+which process runs it.
 """
 
 from __future__ import annotations
@@ -23,9 +25,9 @@ import numpy as np
 
 import fishbot.policies  # noqa: F401  (registers the policy types LeRobot loads)
 from fishbot import schema, viz
-from fishbot.benchmark.batch import SchoolBatch
 from fishbot.benchmark.suites import Condition, Suite
 from fishbot.benchmark.trial import EpisodeRecorder, fish_results
+from fishbot.benchmark.twin import EnvOnlyTwin, TwinProcess, build_env, trial_env
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.policies.checkpoint import CheckpointError, checkpoint_fingerprint, checkpoint_kind
 from fishbot.policies.strategy import EXPERT, strategy_name
@@ -125,25 +127,6 @@ class TrialKey:
 def slug(name: str) -> str:
     """``name`` as a file-name part (strategy folders, plots, videos)."""
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
-
-
-def parse_shard(shard: str) -> tuple[int, int]:
-    """``"i/N"`` → ``(i, N)`` with ``0 <= i < N``.
-
-    Args:
-        shard: the ``--shard`` value.
-
-    Returns:
-        Shard index and count.
-    """
-    index, sep, count = shard.partition("/")
-    try:
-        i, n = int(index), int(count)
-    except ValueError:
-        i, n = -1, 0
-    if not sep or n < 1 or not 0 <= i < n:
-        raise ValueError(f"--shard must be i/N with 0 <= i < N (e.g. 0/4), got {shard!r}")
-    return i, n
 
 
 def trial_keys(suite: Suite, strategies: list[Strategy]) -> list[TrialKey]:
@@ -256,6 +239,7 @@ class TrialRunner:
         fpv_height: FPV height (pixels).
         device: inference device of the checkpoints (None: their config's).
         time_env: time trial 0 of each condition against an env-only copy stepped beside it.
+        twin_process: step that copy in a process of its own, on another core (else in line).
     """
 
     def __init__(
@@ -266,12 +250,25 @@ class TrialRunner:
         fpv_height: int,
         device: str | None,
         time_env: bool = True,
+        twin_process: bool = False,
     ):
         self.motion_mode = motion_mode
         self.fpv_width = fpv_width
         self.fpv_height = fpv_height
         self.device = device
         self.time_env = time_env
+        self.twin_process = twin_process
+
+    def settings(self) -> dict[str, Any]:
+        """The constructor's arguments (a worker process builds the same runner from them)."""
+        return {
+            "motion_mode": self.motion_mode,
+            "fpv_width": self.fpv_width,
+            "fpv_height": self.fpv_height,
+            "device": self.device,
+            "time_env": self.time_env,
+            "twin_process": self.twin_process,
+        }
 
     def env(
         self, condition: Condition, trial: int, *, pixels: bool, gate_pose: bool = False
@@ -287,14 +284,14 @@ class TrialRunner:
         Returns:
             The school env.
         """
-        return FishSchoolVectorEnv(
-            config=condition.trial_config(trial).replace(
-                motion_mode=self.motion_mode,
-                fpv_width=self.fpv_width,
-                fpv_height=self.fpv_height,
-                observe_fpv=pixels,
-                observe_gate_pose=gate_pose,
-            )
+        return trial_env(
+            condition,
+            trial,
+            motion_mode=self.motion_mode,
+            fpv_width=self.fpv_width,
+            fpv_height=self.fpv_height,
+            pixels=pixels,
+            gate_pose=gate_pose,
         )
 
     def actor(self, strategy: Strategy, env: FishSchoolVectorEnv) -> Actor:
@@ -330,30 +327,49 @@ class TrialRunner:
         except Exception as e:  # any failure to load is the checkpoint's: say which and why
             raise ValueError(f"{strategy.path} does not load as a LeRobot policy: {e}") from e
 
-    def run(self, strategy: Strategy, condition: Condition, trials: tuple[int, ...]) -> list[dict[str, Any]]:
+    def run(
+        self,
+        strategy: Strategy,
+        condition: Condition,
+        trials: tuple[int, ...],
+        *,
+        max_steps: int | None = None,
+    ) -> list[dict[str, Any]]:
         """Run the trials of one chunk together and return one record per trial.
 
         Args:
             strategy: who drives.
             condition: the scene family.
             trials: the trial numbers (their schools step in lockstep).
+            max_steps: stop after this many steps (speed measurements; a benchmark runs every step).
 
         Returns:
             The records (per-fish results, paths, the actions of trial 0, timing on trial 0's chunk).
         """
-        schools = [self.env(condition, k, pixels=strategy.needs_pixels) for k in trials]
-        seeds = [condition.trial_seed(k) for k in trials]
-        env: gym.vector.VectorEnv = schools[0] if len(schools) == 1 else SchoolBatch(schools, seeds)
+        build: dict[str, Any] = {
+            "motion_mode": self.motion_mode,
+            "fpv_width": self.fpv_width,
+            "fpv_height": self.fpv_height,
+            "pixels": strategy.needs_pixels,
+        }
+        env, schools, seeds = build_env(condition, trials, **build)
         with ExitStack() as open_envs:
             open_envs.enter_context(closing(env))
             actor = self.actor(strategy, schools[0])
             limit = max(int(s._max_episode_steps) for s in schools)
+            if max_steps is not None:
+                limit = min(limit, max_steps)
             rec = EpisodeRecorder(env, limit, "overview", None)  # type: ignore[arg-type]
-            twin = None
+            twin: EnvOnlyTwin | TwinProcess | None = None
             if self.time_env and trials[0] == 0:
-                twin_schools = [self.env(condition, k, pixels=strategy.needs_pixels) for k in trials]
-                twin_env = twin_schools[0] if len(twin_schools) == 1 else SchoolBatch(twin_schools, seeds)
-                twin = EnvOnlyTwin(open_envs.enter_context(closing(twin_env)), seeds[0], actor.reset_options)
+                if self.twin_process:
+                    twin = TwinProcess(condition, trials, **build, reset_options=actor.reset_options)
+                    open_envs.callback(twin.kill)
+                else:
+                    twin_env, _, _ = build_env(condition, trials, **build)
+                    twin = EnvOnlyTwin(
+                        open_envs.enter_context(closing(twin_env)), seeds[0], actor.reset_options
+                    )
 
             def on_reset(obs: dict[str, Any], info: dict[str, Any]) -> None:
                 rec.on_reset(obs, info)
@@ -363,7 +379,7 @@ class TrialRunner:
             def on_step(step: Step) -> None:
                 rec.on_step(step)
                 if twin is not None:
-                    twin.on_step(step)
+                    twin.step(step.command.action)
 
             t0 = time.perf_counter()
             episode = rollout(env, actor, seed=seeds[0], max_steps=limit, on_reset=on_reset, on_step=on_step)
@@ -371,13 +387,15 @@ class TrialRunner:
             fish = fish_results(episode, schools[0].school.control_dt)
             timing = None
             if twin is not None:
-                policy_wall = wall - twin.seconds
+                env_seconds = twin.finish()
+                # in line, the copy's steps ran inside the loop; in a process, beside it
+                policy_wall = wall - env_seconds if twin.in_line else wall
                 timing = {
                     "steps": len(episode),
                     "fish": env.num_envs,
                     "policy_steps_per_s": round(len(episode) / policy_wall, 1),
-                    "env_only_steps_per_s": round(len(episode) / twin.seconds, 1),
-                    "ratio": round(twin.seconds / policy_wall, 3),
+                    "env_only_steps_per_s": round(len(episode) / env_seconds, 1),
+                    "ratio": round(env_seconds / policy_wall, 3),
                 }
         records = []
         offsets = np.cumsum([0, *(s.num_envs for s in schools)])
@@ -437,37 +455,6 @@ class TrialRunner:
         return path
 
 
-class EnvOnlyTwin:
-    """An env-only copy of a trial's env, stepped with the trial's actions right after each of its steps.
-
-    It times the env's own cost step by step, under the same machine load as the policy-driven run.
-
-    Args:
-        env: the copy (same condition, trials and seeds).
-        seed: the reset seed.
-        reset_options: the reset options of the run it shadows.
-    """
-
-    def __init__(self, env: gym.vector.VectorEnv, seed: int, reset_options: dict[str, Any] | None):
-        self.env = env
-        self.seed = seed
-        self.reset_options = reset_options
-        self.seconds = 0.0
-        """Time spent in the copy's reset and steps."""
-
-    def on_reset(self, obs: dict[str, Any], info: dict[str, Any]) -> None:
-        """Reset the copy (``rollout``'s ``on_reset``)."""
-        t0 = time.perf_counter()
-        self.env.reset(seed=self.seed, options=self.reset_options)
-        self.seconds += time.perf_counter() - t0
-
-    def on_step(self, step: Step) -> None:
-        """Step the copy with the action just applied (``rollout``'s ``on_step``)."""
-        t0 = time.perf_counter()
-        self.env.step(step.command.action)
-        self.seconds += time.perf_counter() - t0
-
-
 class ReplayActor:
     """Applies recorded actions, step by step: the videos of finished trials.
 
@@ -516,6 +503,45 @@ def chunk_pending(chunk: Chunk, output_dir: Path, strategy: Strategy, scene: dic
     return any(load_trial(key.path(output_dir), strategy, scene) is None for key in chunk.members())
 
 
+def parse_workers(workers: int | None) -> int:
+    """The ``--workers`` value checked: None means every core this process may use.
+
+    Args:
+        workers: processes that run chunks at once (>= 1), or None.
+
+    Returns:
+        The worker count.
+    """
+    if workers is None:
+        return max(
+            1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+        )
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(
+            f"--workers must be a whole number >= 1 (processes running trials at once), got {workers!r}"
+        )
+    return workers
+
+
+_WORKER_RUNNER: TrialRunner | None = None
+"""A worker process's runner (its checkpoints are loaded once, on the first chunk that needs them)."""
+
+
+def _init_worker(settings: dict[str, Any], torch_threads: int) -> None:
+    """Set up a worker process: torch's thread count and the runner that the parent configured."""
+    import torch
+
+    global _WORKER_RUNNER
+    torch.set_num_threads(torch_threads)
+    _WORKER_RUNNER = TrialRunner(**settings)
+
+
+def _run_chunk(strategy: Strategy, condition: Condition, trials: tuple[int, ...]) -> list[dict[str, Any]]:
+    """Run one chunk in a worker process (see :func:`run_trials`)."""
+    assert _WORKER_RUNNER is not None, "_run_chunk outside a worker"
+    return _WORKER_RUNNER.run(strategy, condition, trials)
+
+
 def run_trials(
     suite: Suite,
     strategies: list[Strategy],
@@ -524,23 +550,33 @@ def run_trials(
     shard: tuple[int, int] = (0, 1),
     batch_trials: int = 10,
     progress: bool = True,
+    workers: int = 1,
+    torch_threads: int = 1,
 ) -> int:
     """Run this shard's unfinished chunks, writing one file per trial; returns how many trials ran.
+
+    With ``workers`` > 1 the chunks run in that many processes at once (spawned; each loads the
+    checkpoints once and runs torch with ``torch_threads``), and this process writes their trial
+    files as they finish. A chunk is the same whichever process runs it, so the files, and the
+    report built from them, are those of a one-worker run.
 
     Args:
         suite: the suite.
         strategies: the strategies.
         output_dir: the run's folder.
-        runner: the trial runner.
+        runner: the trial runner (its settings are copied into the workers).
         shard: ``(i, N)``.
         batch_trials: trials per chunk for a checkpoint.
         progress: show a tqdm bar.
+        workers: processes running chunks at once (>= 1); a single pending chunk runs in this process.
+        torch_threads: torch's threads in each worker process.
 
     Returns:
         Number of trials run now.
     """
     from tqdm import tqdm
 
+    workers = parse_workers(workers)
     by_name = {s.name: s for s in strategies}
     conditions = {c.name: c for c in suite.conditions}
     chunks = trial_chunks(suite, strategies, batch_trials, shard)
@@ -552,17 +588,44 @@ def run_trials(
         )
     ]
     total = sum(len(c.trials) for c in pending)
+
+    def save(chunk: Chunk, records: list[dict[str, Any]], bar: Any) -> None:
+        for key, record in zip(chunk.members(), records, strict=True):
+            actions = record.pop("actions")
+            if actions is not None:
+                actions_path(key, output_dir).parent.mkdir(parents=True, exist_ok=True)
+                np.save(actions_path(key, output_dir), actions)
+            _atomic_write(key.path(output_dir), record)
+        passed = sum(f["gates_passed"] for r in records for f in r["fish"])
+        gates = sum(f["n_gates"] for r in records for f in r["fish"])
+        bar.set_postfix_str(f"{chunk.strategy} {chunk.condition}: {passed}/{gates}")
+        bar.update(len(records))
+
     with tqdm(total=total, desc=suite.name, unit="trial", disable=not progress) as bar:
-        for chunk in pending:
-            records = runner.run(by_name[chunk.strategy], conditions[chunk.condition], chunk.trials)
-            for key, record in zip(chunk.members(), records, strict=True):
-                actions = record.pop("actions")
-                if actions is not None:
-                    actions_path(key, output_dir).parent.mkdir(parents=True, exist_ok=True)
-                    np.save(actions_path(key, output_dir), actions)
-                _atomic_write(key.path(output_dir), record)
-            passed = sum(f["gates_passed"] for r in records for f in r["fish"])
-            gates = sum(f["n_gates"] for r in records for f in r["fish"])
-            bar.set_postfix_str(f"{chunk.strategy} {chunk.condition}: {passed}/{gates}")
-            bar.update(len(records))
+        if workers == 1 or len(pending) <= 1:
+            for chunk in pending:
+                save(
+                    chunk, runner.run(by_name[chunk.strategy], conditions[chunk.condition], chunk.trials), bar
+                )
+            return total
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        # spawn, not fork: this process may hold GL contexts (videos) and torch's threads
+        with ProcessPoolExecutor(
+            max_workers=min(workers, len(pending)),
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_worker,
+            initargs=(runner.settings(), torch_threads),
+        ) as pool:
+            futures = {
+                pool.submit(_run_chunk, by_name[c.strategy], conditions[c.condition], c.trials): c
+                for c in pending
+            }
+            try:
+                for future in as_completed(futures):
+                    save(futures[future], future.result(), bar)
+            except BaseException:
+                pool.shutdown(wait=False, cancel_futures=True)  # the first failure ends the run
+                raise
     return total

@@ -29,13 +29,14 @@ from fishbot.benchmark.runner import (
     actions_path,
     load_trial,
     make_strategies,
-    parse_shard,
+    parse_workers,
     run_trials,
     slug,
     trial_keys,
     trial_scene,
 )
 from fishbot.benchmark.suites import Suite, get_suite
+from fishbot.checks import parse_shard
 from fishbot.cli.common import check_output_dir, check_positive, parse_config, run_main
 from fishbot.envs.school import MOTION_MODES
 
@@ -72,8 +73,12 @@ class BenchmarkConfig:
     device: str | None = "cpu"
     """Inference device of the checkpoints (None: the one in their config)."""
     torch_threads: int = 1
-    """Threads of torch's CPU inference: a 64x64 CNN gains little from more, and spinning threads
-    slow everything down while another process shares the cores."""
+    """Threads of torch's CPU inference (per worker): a 64x64 CNN gains little from more, and spinning
+    threads slow everything down while another process shares the cores."""
+    workers: int | None = None
+    """Processes running chunks of trials at once (default: one per core this process may use). The
+    results do not depend on it. With 2 or more, the env-only copy that times a chunk runs in a process
+    of its own beside it; with 1 everything runs in this process, the copy stepped in line."""
     time_env: bool = True
     """Time trial 0 of each condition against an env-only copy stepped beside it with the same actions
     (printed, timing.json)."""
@@ -139,6 +144,7 @@ def plan(cfg: BenchmarkConfig) -> Plan:
         ("--torch_threads", cfg.torch_threads),
     ):
         check_positive(flag, value)
+    parse_workers(cfg.workers)
     output_dir = cfg.resolved_output_dir()
     check_output_dir(output_dir)
     if cfg.report_only and not (output_dir / "trials").is_dir():
@@ -218,18 +224,28 @@ def run(cfg: BenchmarkConfig) -> dict | None:
     import torch
 
     torch.set_num_threads(cfg.torch_threads)
+    workers = parse_workers(cfg.workers)
     runner = TrialRunner(
         motion_mode=cfg.motion_mode,
         fpv_width=cfg.fpv_width,
         fpv_height=cfg.fpv_height,
         device=cfg.device,
         time_env=cfg.time_env,
+        twin_process=workers > 1,
     )
     for s in p.strategies:
         runner.load(s)  # a checkpoint that does not load fails here, before anything is written
     if not cfg.report_only:
         n = run_trials(
-            p.suite, p.strategies, p.output_dir, runner, p.shard, cfg.batch_trials, progress=cfg.progress
+            p.suite,
+            p.strategies,
+            p.output_dir,
+            runner,
+            p.shard,
+            cfg.batch_trials,
+            progress=cfg.progress,
+            workers=workers,
+            torch_threads=cfg.torch_threads,
         )
         _, missing = collect(p)
         if missing:

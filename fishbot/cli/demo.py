@@ -69,6 +69,9 @@ class DemoConfig:
     view: str = "map"
     """Video's main panel: ``map`` (schematic top view with trails and a zoom on the school),
     ``overview`` (the env's top-down camera) or ``chase`` (chase camera behind fish 0)."""
+    torch_threads: int = 1
+    """Threads of torch's CPU inference (as ``fishbot-benchmark``): a 64x64 CNN gains little from more,
+    and its spinning threads stall while the renderer and the video encoder share the cores."""
 
 
 class Pilot(NamedTuple):
@@ -102,20 +105,24 @@ def resolve_pilot(policy: str) -> Pilot:
     return Pilot(registry.require_local(entry), entry.strategy, f"{entry.strategy} ({entry.ref})")
 
 
-def make_actor(pilot: Pilot, env: FishSchoolVectorEnv) -> Actor:
+def make_actor(pilot: Pilot, env: FishSchoolVectorEnv, torch_threads: int = 1) -> Actor:
     """The actor that drives the school: the expert or the pilot's checkpoint.
 
     Args:
         pilot: who flies.
         env: the school env.
+        torch_threads: torch's CPU threads for a checkpoint (set process-wide).
 
     Returns:
         The actor.
     """
     if pilot.folder is None:
         return ExpertActor.for_env(env)
+    import torch
+
     from fishbot.rollout import load_policy_actor
 
+    torch.set_num_threads(torch_threads)
     actor = load_policy_actor(pilot.folder)
     actor.name = pilot.name
     return actor
@@ -148,6 +155,7 @@ def validate(cfg: DemoConfig) -> None:
     if cfg.motion_mode not in MOTION_MODES:
         raise ValueError(f"--motion_mode must be one of {MOTION_MODES}, got {cfg.motion_mode!r}")
     check_positive("--n_fish", cfg.n_fish)
+    check_positive("--torch_threads", cfg.torch_threads)
     if cfg.max_steps is not None:
         check_positive("--max_steps", cfg.max_steps)
     if cfg.fps is not None:
@@ -169,7 +177,8 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
         observe_fpv=cfg.video or pilot.folder is not None,  # the expert needs no pixels, a policy does
     )
     with closing(env):
-        actor = make_actor(pilot, env)  # weights that do not load fail here, still before any output
+        # Weights that do not load fail here, still before any output.
+        actor = make_actor(pilot, env, cfg.torch_threads)
         out_dir.mkdir(parents=True, exist_ok=True)
         s = env.school
         n = env.num_envs

@@ -17,6 +17,10 @@ if TYPE_CHECKING:
     from fishbot.envs.school import FishSchool
 
 
+_LOW = schema.ACTION_LOW.astype(np.float64)
+_HIGH = schema.ACTION_HIGH.astype(np.float64)
+
+
 def single_spaces(school: FishSchool) -> tuple[spaces.Dict, spaces.Box]:
     """One fish's observation and action spaces.
 
@@ -90,4 +94,5 @@ def validate_action(action: np.ndarray, n_fish: int | None) -> np.ndarray:
             f"action for fish {bad} contains NaN or inf: {a[bad].tolist()}; every component must be a "
             f"finite number (bounds low={schema.ACTION_LOW.tolist()}, high={schema.ACTION_HIGH.tolist()})"
         )
-    return np.clip(a, schema.ACTION_LOW, schema.ACTION_HIGH)
+    # np.clip's bounds as two ufuncs: the same numbers for finite input, without clip's Python wrapper.
+    return np.minimum(np.maximum(a, _LOW), _HIGH)

@@ -43,16 +43,19 @@ def crossing(
     (the gate is skipped), ``NONE`` otherwise (no crossing, a backwards crossing, or a crossing of the
     plane's far extension). Scalar on purpose: it runs for every fish at every step.
     """
-    d0 = [p - c for p, c in zip(prev, centre, strict=True)]
-    d1 = [p - c for p, c in zip(new, centre, strict=True)]
-    s0 = d0[0] * normal[0] + d0[1] * normal[1] + d0[2] * normal[2]
-    s1 = d1[0] * normal[0] + d1[1] * normal[1] + d1[2] * normal[2]
+    # Unpacked scalars rather than list comprehensions: the same sums in the same order.
+    cx, cy, cz = centre
+    nx, ny, nz = normal
+    a0, a1, a2 = prev[0] - cx, prev[1] - cy, prev[2] - cz
+    b0, b1, b2 = new[0] - cx, new[1] - cy, new[2] - cz
+    s0 = a0 * nx + a1 * ny + a2 * nz
+    s1 = b0 * nx + b1 * ny + b2 * nz
     if not (s0 < 0.0 <= s1):
         return NONE
     frac = -s0 / (s1 - s0)
-    hit = [a + frac * (b - a) for a, b in zip(d0, d1, strict=True)]
-    lat = abs(hit[0] * left[0] + hit[1] * left[1] + hit[2] * left[2])
-    vert = abs(hit[2])
+    h0, h1, h2 = a0 + frac * (b0 - a0), a1 + frac * (b1 - a1), a2 + frac * (b2 - a2)
+    lat = abs(h0 * left[0] + h1 * left[1] + h2 * left[2])
+    vert = abs(h2)
     if lat <= half_width and vert <= half_height:
         return PASS
     if lat <= miss_window and vert <= miss_window:
@@ -113,6 +116,7 @@ class GateTracker:
         self.fish_collisions = np.zeros(n, dtype=np.int64)
         self.seabed_contacts = np.zeros(n, dtype=np.int64)
         self._prev_contacts = np.zeros((n, 3), dtype=bool)
+        self._any_prev_contact = False  # _prev_contacts.any(), kept with it
         self.best_dist = np.full(n, np.inf)
         self.since_progress = np.zeros(n)
         self._half = (track.spec.gate.width / 2, track.spec.gate.height / 2)
@@ -157,24 +161,34 @@ class GateTracker:
         """
         n = self.n_fish
         p = self.params
+        n_targets = self.n_targets
         passed_now = np.zeros(n, dtype=bool)
         missed_now = np.zeros(n, dtype=bool)
         new_collisions = np.zeros(n, dtype=np.int64)
-        out = np.zeros(n, dtype=bool)
-        stuck = np.zeros(n, dtype=bool)
+        # Per-fish state read into Python lists once and written back once: scalar numpy element
+        # access costs more than the arithmetic (the values, float64 and int64, are unchanged).
+        out = [False] * n
+        stuck = [False] * n
+        is_active = active.tolist()
+        target = self.target.tolist()
+        best_dist = self.best_dist.tolist()
+        since = self.since_progress.tolist()
         prev, new = prev_pos.tolist(), new_pos.tolist()
         lo, hi = self._arena
-        any_contact = bool(contacts.any()) or bool(self._prev_contacts.any())
+        any_contact = self._any_prev_contact or bool(contacts.any())
+        half_w, half_h = self._half
+        dt, eps, stuck_time = self.dt, p.progress_eps, p.stuck_time
         changed = eventful = False
         for i in range(n):
-            if not active[i]:
+            if not is_active[i]:
                 continue
             advanced = False
-            if self.target[i] < self.n_targets:
-                res = crossing(prev[i], new[i], *self._geometry[i], *self._half, p.miss_window)
+            if target[i] < n_targets:
+                res = crossing(prev[i], new[i], *self._geometry[i], half_w, half_h, p.miss_window)
                 if res != NONE:
                     advanced = changed = True
-                    self.target[i] += 1
+                    target[i] += 1
+                    self.target[i] = target[i]
                     if res == PASS:
                         self.passed[i] += 1
                         passed_now[i] = True
@@ -190,28 +204,32 @@ class GateTracker:
                 new_collisions[i] = int(gate_hit) + int(fish_hit)
                 eventful = eventful or bool(gate_hit or fish_hit)
             x, y, z = new[i]
-            out[i] = not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1] and lo[2] <= z <= hi[2])
+            out_i = not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1] and lo[2] <= z <= hi[2])
+            out[i] = out_i
             if advanced:
                 self._refresh_target(i)
             ax, ay, az = self._aim_list[i]
             dist = ((ax - x) ** 2 + (ay - y) ** 2 + (az - z) ** 2) ** 0.5
-            if advanced or dist < self.best_dist[i] - p.progress_eps:
-                self.best_dist[i] = dist
-                self.since_progress[i] = 0.0
+            if advanced or dist < best_dist[i] - eps:
+                best_dist[i] = dist
+                since[i] = 0.0
             else:
-                self.since_progress[i] += self.dt
-                stuck[i] = self.since_progress[i] > p.stuck_time
-            eventful = eventful or advanced or bool(out[i] or stuck[i])
+                since[i] += dt
+                stuck[i] = since[i] > stuck_time
+            eventful = eventful or advanced or out_i or stuck[i]
+        self.best_dist[:] = best_dist
+        self.since_progress[:] = since
         if any_contact:
             self._prev_contacts = contacts & active[:, None] | self._prev_contacts & ~active[:, None]
+            self._any_prev_contact = bool(self._prev_contacts.any())
         if changed:
             self._aim = np.array(self._aim_list)
         return {
             "passed_now": passed_now,
             "missed_now": missed_now,
             "new_collisions": new_collisions,
-            "out_of_arena": out,
-            "stuck": stuck,
+            "out_of_arena": np.array(out, dtype=bool),
+            "stuck": np.array(stuck, dtype=bool),
             "eventful": eventful,
         }
 

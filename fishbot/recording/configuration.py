@@ -9,6 +9,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from fishbot.checks import parse_shard
 from fishbot.envs.school import MOTION_MODES, Randomization
 from fishbot.tracks import TRACKS, random_track_spec
 
@@ -108,8 +109,19 @@ class RecordConfig:
     ``<root>.parts`` must hold this recipe's own recording (same recipe and seed, scenes of this plan);
     anything else is refused and left as it is."""
     keep_parts: bool = True
-    """Keep the per-scene datasets next to ``root`` (``<root>.parts``) so the recording can be resumed
-    or extended later."""
+    """Keep the per-scene datasets next to ``root`` (``<root>.parts``, or the shard folders after
+    ``merge``) so the recording can be resumed or extended later."""
+    shard: str = "0/1"
+    """``i/N``: record only the plan's scenes with ``index % N == i`` into ``<root>.shard-<i>-of-<N>/``
+    (one machine of N, e.g. a cluster array job) and merge nothing; ``merge`` joins the N shards.
+    ``0/1`` records the whole plan into ``root``."""
+    merge: bool = False
+    """Merge the finished shards (``<root>.shard-*-of-<N>/``, or ``merge_from``) into ``root``, byte for
+    byte the dataset one machine records with the same flags; records nothing. Every shard must be
+    this recipe's and complete, or nothing is written."""
+    merge_from: list[str] = field(default_factory=list)
+    """With ``merge``: the shard folders to merge, where they are not next to ``root`` (all N of them,
+    on the filesystem of ``root``)."""
     push_to_hub: bool = False
     """Upload with ``LeRobotDataset.push_to_hub`` (with a dataset card) after recording."""
     private: bool = False
@@ -156,10 +168,21 @@ class RecordConfig:
             checkpoint_kind(Path(self.policy_path))  # a clear error now, not in a worker
         if self.max_steps is not None and self.max_steps < 1:
             raise ValueError(f"--max_steps must be >= 1, got {self.max_steps!r}")
+        _, n_shards = parse_shard(self.shard)
+        if self.merge and n_shards > 1:
+            raise ValueError(
+                f"--merge=true merges every shard of the recording; leave out --shard={self.shard}"
+            )
+        if self.merge_from and not self.merge:
+            raise ValueError("--merge_from names shard folders to merge; pass it with --merge=true")
+        if n_shards > 1 and self.push_to_hub:
+            raise ValueError(
+                "--push_to_hub uploads the merged dataset: pass it with --merge=true, not with --shard"
+            )
         if "/" not in self.repo_id:
             raise ValueError(f"--repo_id must look like '<user>/<name>', got {self.repo_id!r}")
         root = self.resolved_root()
-        if root.exists() and not self.resume:
+        if root.exists() and not self.resume and n_shards == 1:  # a shard does not write root
             raise ValueError(
                 f"--root {root} already exists; pass --resume=true to continue that recording, "
                 "or choose another --root"

@@ -13,6 +13,12 @@ Layout on disk, for ``root = outputs/datasets/fishbot/x``:
 Workers (``--workers``, default 2: both cores) each record whole scenes; the merged result does not
 depend on the number of workers, and every file of it is byte-identical between two runs of a recipe.
 
+Across machines (``--shard=i/N``): each of N recorders records the plan's scenes with ``index % N == i``
+into ``<root>.shard-<i>-of-<N>/`` (laid out as ``<root>.parts``, its marker naming the shard, its own
+lock, resumable) and merges nothing; ``--merge=true`` then checks that the N shards are this recipe's
+and complete, every scene exactly once, and merges them in plan order into the ``<root>`` one machine
+records, byte for byte (the stored recipe leaves out the sharding fields).
+
 Nothing lost: the recorder only deletes or replaces what it wrote itself. ``<root>.parts/recording.json``
 names the recipe and plan the parts belong to; ``--resume`` first proves that ``<root>`` and
 ``<root>.parts`` hold this recipe's own recording (or nothing) and otherwise refuses with one sentence,
@@ -46,6 +52,7 @@ import numpy as np
 from tqdm import tqdm
 
 from fishbot import __version__, schema
+from fishbot.checks import parse_shard
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.envs.school import SchoolConfig
 from fishbot.expert.gate_expert import EXPERT_VERSION
@@ -69,7 +76,13 @@ _PART_ENTRY = re.compile(rf"scene-\d{{5}}(\.tmp)?|{re.escape(RECORDING_META)}(\.
 """Every name the recorder writes in ``<root>.parts``; any other entry is not ours."""
 _ROOT_ENTRIES = frozenset({"README.md", "meta", "data", "videos", "images", ".cache"})
 """Every top-level name of a merged recording (LeRobot's folders, the card, the Hub client's cache)."""
-RUN_ONLY_FIELDS = ("root", "recipe", "resume", "workers", "keep_parts", "push_to_hub", "private")
+SHARD_FIELDS = ("shard", "merge", "merge_from")
+"""RecordConfig fields that say how the work was split across machines; left out of the stored recipe,
+so the merge of N shards stores the recipe one machine stores (and writes the same bytes)."""
+RUN_ONLY_FIELDS = (
+    *("root", "recipe", "resume", "workers", "keep_parts", "push_to_hub", "private"),
+    *SHARD_FIELDS,
+)
 """RecordConfig fields that say how or where to record, not what: a resume may change them."""
 LOCK_TEXT = b"fishbot-record: a recording of this root is in progress (safe to delete when none runs)\n"
 """Content of a lock file the recorder made; it removes only lock files that hold exactly this."""
@@ -80,23 +93,31 @@ def parts_dir(root: Path) -> Path:
     return root.with_name(root.name + ".parts")
 
 
+def shard_dir(root: Path, index: int, count: int) -> Path:
+    """Folder of the part datasets shard ``index`` of ``count`` records (laid out as ``<root>.parts``)."""
+    return root.with_name(f"{root.name}.shard-{index}-of-{count}")
+
+
 def lock_path(root: Path) -> Path:
     """The lock file of ``root`` (a sibling, so it exists before ``root`` and its parts do)."""
     return root.with_name(root.name + ".lock")
 
 
 @contextlib.contextmanager
-def root_lock(root: Path) -> Iterator[None]:
+def root_lock(root: Path, what: str | None = None) -> Iterator[None]:
     """Hold ``<root>.lock`` (``flock``) for the block; refuse if another recorder holds it.
 
     The file is removed on exit only while still held and only if it is the recorder's own (it holds
     ``LOCK_TEXT``); a user's file of that name is locked but never changed. A recorder that opened the
     file just before its holder removed it checks, once locked, that it holds the file now at that path.
 
+    ``what`` names the locked folder in the refusal (default: ``--root <root>``).
+
     Raises:
         ValueError: another process holds the lock.
     """
     path = lock_path(root)
+    what = what or f"--root {root}"
     while True:
         try:
             fd, created = os.open(path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o644), True
@@ -107,7 +128,7 @@ def root_lock(root: Path) -> Iterator[None]:
                 continue
             except OSError as e:
                 raise ValueError(
-                    f"cannot open the lock file {path} of --root {root} ({e.strerror}); "
+                    f"cannot open the lock file {path} of {what} ({e.strerror}); "
                     "make it readable or choose another --root"
                 ) from None
         try:
@@ -115,7 +136,7 @@ def root_lock(root: Path) -> Iterator[None]:
         except BlockingIOError:
             os.close(fd)
             raise ValueError(
-                f"--root {root} is being recorded by another fishbot-record right now (it holds {path}); "
+                f"{what} is being recorded by another fishbot-record right now (it holds {path}); "
                 "wait for it to finish or choose another --root"
             ) from None
         if _same_file(fd, path):
@@ -283,8 +304,12 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
     return frames, meta
 
 
-def record_scene(config: RecordConfig, scene: Scene, parts: Path) -> dict:
-    """Record ``scene`` into ``parts/<scene.name>`` (atomically) unless it is already there."""
+def record_scene(config: RecordConfig, scene: Scene, parts: Path, fast_writer: bool = True) -> dict:
+    """Record ``scene`` into ``parts/<scene.name>`` (atomically) unless it is already there.
+
+    ``fast_writer=False`` writes it with LeRobot's plain writer instead (PNG frames written and read
+    back, no speed-ups): the same bytes, slower; for comparisons.
+    """
     from lerobot.configs.video import RGBEncoderConfig
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -302,27 +327,40 @@ def record_scene(config: RecordConfig, scene: Scene, parts: Path) -> dict:
         root=tmp,
         use_videos=video,
         rgb_encoder=RGBEncoderConfig(vcodec=config.vcodec) if video else None,
-        # LeRobot's streaming encoder would skip the PNG round trip, but it updates full image
-        # histograms on every frame, which profiled slower here than PNGs plus sampled stats.
-        streaming_encoding=False,
+        # Frames go straight to the encoder (no PNG written and read back). The queue holds a whole
+        # episode, so no frame is ever dropped when the encoder falls behind (LeRobot drops on a full
+        # queue); the frames are in memory already.
+        streaming_encoding=video and fast_writer,
+        encoder_queue_maxsize=max(map(len, frames), default=0) + 1,
         encoder_threads=1,
     )
-    with fast_episode_writes(ds):
+    with fast_episode_writes(ds) if fast_writer else contextlib.nullcontext():
         for fish_frames in frames:
             for frame in fish_frames:
                 ds.add_frame({**frame, "task": meta["task"]})
             ds.save_episode()
     ds.finalize()
-    if ds.meta.total_frames != sum(len(f) for f in frames):
-        raise RuntimeError(
-            f"{scene.name}: wrote {ds.meta.total_frames} frames, expected {sum(map(len, frames))}"
-        )
+    expected = sum(len(f) for f in frames)
+    written = {"table": ds.meta.total_frames} | ({"video": _video_frames(tmp)} if video else {})
+    if any(n != expected for n in written.values()):
+        raise RuntimeError(f"{scene.name}: wrote {written} frames, expected {expected}")
     canonical_stats(tmp)
     (tmp / SCENE_META).write_text(json.dumps(meta, indent=1))
     if _PARENT_PID is not None and os.getppid() != _PARENT_PID:
         os._exit(1)  # the recorder died: an orphan must not add scenes (the .tmp is cleared on resume)
     tmp.rename(final)
     return meta
+
+
+def _video_frames(root: Path) -> int:
+    """Frames in the videos of the dataset at ``root`` (from the mp4 headers)."""
+    import av
+
+    total = 0
+    for path in sorted((root / "videos").rglob("*.mp4")):
+        with av.open(str(path)) as container:
+            total += container.streams.video[0].frames
+    return total
 
 
 def _import_lerobot_writers() -> None:
@@ -367,6 +405,12 @@ class RecordResult:
     frames: int
     seconds: float
     complete: bool
+    shard: tuple[int, int] | None = None
+    """``(i, N)`` for a shard's recording, which is not merged: its scenes are in ``parts``."""
+    parts: Path | None = None
+    """The shard's folder (a shard's recording only)."""
+    merged: int = 0
+    """How many shards a ``merge`` joined into ``root`` (0: recorded on this machine)."""
 
 
 def recipe_identity(recipe: dict[str, Any]) -> dict[str, Any]:
@@ -517,14 +561,21 @@ def check_resume(config: RecordConfig, plan: list[Scene], parts: Path) -> None:
         raise ValueError(f"{parts} holds scenes {sorted(extra)[:3]}... that this plan does not have")
 
 
-def write_marker(config: RecordConfig, plan: list[Scene], parts: Path) -> None:
-    """Write ``<parts>/recording.json`` (atomically): whose parts these are, for a later ``--resume``."""
-    marker = {
+def write_marker(
+    config: RecordConfig, plan: list[Scene], parts: Path, shard: tuple[int, int] | None = None
+) -> None:
+    """Write ``<parts>/recording.json`` (atomically): whose parts these are, for a later ``--resume``.
+
+    A shard's marker also names the shard (``"shard": "i/N"``), for the merge.
+    """
+    marker: dict[str, Any] = {
         "recorder": "fishbot-record",
         "recipe": recipe_identity(_jsonable(config)),
         "recipe_hash": _hash(recipe_identity(_jsonable(config))),
         "scenes": plan_hashes(plan),
     }
+    if shard is not None:
+        marker["shard"] = f"{shard[0]}/{shard[1]}"
     tmp = parts / (RECORDING_META + ".tmp")
     tmp.write_text(json.dumps(marker, indent=1, sort_keys=True))
     tmp.replace(parts / RECORDING_META)
@@ -535,31 +586,45 @@ def record(config: RecordConfig) -> RecordResult:
     config.validate()
     root = config.resolved_root()
     plan = make_plan(config)
+    if config.merge:
+        return merge_shards(config, plan, root)
     root.parent.mkdir(parents=True, exist_ok=True)  # for the lock file
+    index, count = parse_shard(config.shard)
+    if count > 1:
+        folder = shard_dir(root, index, count)
+        with root_lock(folder, f"shard {index}/{count} of --root {root}"):
+            return _record_locked(config, shard_plan(plan, index, count), root, (index, count))
     # Held until the merge is in place: the checks below stay true while this recorder works.
     with root_lock(root):
         return _record_locked(config, plan, root)
 
 
-def _record_locked(config: RecordConfig, plan: list[Scene], root: Path) -> RecordResult:
-    parts = parts_dir(root)
+def shard_plan(plan: list[Scene], index: int, count: int) -> list[Scene]:
+    """The scenes shard ``index`` of ``count`` records: every ``count``-th of the plan from ``index``."""
+    return [s for s in plan if s.index % count == index]
+
+
+def _record_locked(
+    config: RecordConfig, plan: list[Scene], root: Path, shard: tuple[int, int] | None = None
+) -> RecordResult:
+    parts = parts_dir(root) if shard is None else shard_dir(root, *shard)
     # Before anything is written: both folders must be this recipe's recording (or absent).
     check_resume(config, plan, parts)
-    check_root(config, plan, root)
+    if shard is None:  # a shard never writes root: the merge checks it
+        check_root(config, plan, root)
     parts.mkdir(exist_ok=True)
     for stale in list(parts.iterdir()):  # what a killed run left half-written (our names: checked above)
         if stale.name.endswith(".tmp"):
             _remove(stale)
-    write_marker(config, plan, parts)
+    write_marker(config, plan, parts, shard)
     t0 = time.perf_counter()
     metas: dict[int, dict] = {}
     todo = [s for s in plan if not (parts / s.name / SCENE_META).exists()]
     for s in plan:
         if s not in todo:
             metas[s.index] = json.loads((parts / s.name / SCENE_META).read_text())
-    bar = tqdm(
-        total=len(plan), initial=len(plan) - len(todo), desc=f"recording {config.repo_id}", unit="scene"
-    )
+    desc = f"recording {config.repo_id}" + (f" shard {shard[0]}/{shard[1]}" if shard else "")
+    bar = tqdm(total=len(plan), initial=len(plan) - len(todo), desc=desc, unit="scene")
     interrupted = False
     try:
         if config.workers == 1 or len(todo) <= 1:
@@ -584,8 +649,16 @@ def _record_locked(config: RecordConfig, plan: list[Scene], root: Path) -> Recor
     finally:
         bar.close()
     done = [s for s in plan if s.index in metas]
-    if not done:
+    if interrupted and not done:
         raise KeyboardInterrupt("interrupted before the first scene finished; nothing was written")
+    if shard is not None:  # the scenes stay in the shard's folder until --merge=true joins all shards
+        episodes = sum(m["n_fish"] for m in metas.values())
+        frames = sum(f["frames"] for m in metas.values() for f in m["fish"])
+        seconds = time.perf_counter() - t0
+        result = RecordResult(root, episodes, frames, seconds, not interrupted, shard=shard, parts=parts)
+        if interrupted:
+            raise RecordingInterrupted(result)
+        return result
     frames = merge(config, done, [metas[s.index] for s in done], root, complete=not interrupted)
     if not config.keep_parts and not interrupted:
         remove_parts(parts)
@@ -623,21 +696,39 @@ class RecordingInterrupted(KeyboardInterrupt):
         self.result = result
 
 
-def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Path, complete: bool) -> int:
+def stored_recipe(config: RecordConfig) -> dict[str, Any]:
+    """The recipe a recording stores in ``meta/fishbot.json`` and its card.
+
+    ``config`` as JSON, without the fields that say how the work was split across machines.
+    """
+    return {k: v for k, v in _jsonable(config).items() if k not in SHARD_FIELDS}
+
+
+def merge(
+    config: RecordConfig,
+    scenes: list[Scene],
+    metas: list[dict],
+    root: Path,
+    complete: bool,
+    sources: list[Path] | None = None,
+    staging: Path | None = None,
+) -> int:
     """Aggregate the scene parts into ``root``; returns the frame count.
 
-    The merge is staged in ``<root>.parts`` and renamed into place; an earlier ``root`` (checked to be
-    this recipe's recording) is moved aside first and deleted only once the new one is in place.
+    The parts are ``<root>.parts/<scene>`` unless ``sources`` names each scene's folder. The merge is
+    staged in ``staging`` (default ``<root>.parts``, a folder of the recorder's own on the filesystem of
+    ``root``) and renamed into place; an earlier ``root`` (checked to be this recipe's recording) is
+    moved aside first and deleted only once the new one is in place.
     """
     from lerobot.datasets.aggregate import aggregate_datasets
 
-    parts = parts_dir(root)
+    parts = parts_dir(root) if staging is None else staging
     tmp = parts / MERGING  # staged in our own folder: a sibling of root might be the user's
     shutil.rmtree(tmp, ignore_errors=True)
     aggregate_datasets(
         repo_ids=[config.repo_id] * len(scenes),
         aggr_repo_id=config.repo_id,
-        roots=[parts / s.name for s in scenes],
+        roots=[parts / s.name for s in scenes] if sources is None else sources,
         aggr_root=tmp,
         # LeRobot appends each part to one growing parquet file by reading it back and rewriting it;
         # with PNG frames in the table that re-encodes every earlier frame per part (quadratic).
@@ -658,7 +749,7 @@ def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Pa
                     **fish,
                 }
             )
-    fishbot_meta = {"complete": complete, "recipe": _jsonable(config), "episodes": episodes}
+    fishbot_meta = {"complete": complete, "recipe": stored_recipe(config), "episodes": episodes}
     (tmp / FISHBOT_META).write_text(json.dumps(fishbot_meta, indent=1))
     check_root(config, make_plan(config), root)  # still ours (hours may have passed since the start)
     replaced = parts / REPLACED
@@ -671,6 +762,163 @@ def merge(config: RecordConfig, scenes: list[Scene], metas: list[dict], root: Pa
 
     write_card(root)
     return sum(e["frames"] for e in episodes)
+
+
+def find_shards(config: RecordConfig, root: Path) -> list[Path]:
+    """The shard folders a ``merge`` joins: ``merge_from``, or every ``<root>.shard-<i>-of-<N>`` folder.
+
+    Raises:
+        ValueError: there are none.
+    """
+    if config.merge_from:
+        return [Path(f) for f in config.merge_from]
+    pattern = re.compile(rf"{re.escape(root.name)}\.shard-\d+-of-\d+")
+    parent = root.parent
+    entries = parent.iterdir() if parent.is_dir() else iter(())
+    found = sorted(p for p in entries if pattern.fullmatch(p.name) and p.is_dir())
+    if not found:
+        raise ValueError(
+            f"--merge=true found no shard folders {root.name}.shard-<i>-of-<N> in {parent}; record the "
+            "shards first (the same flags with --shard=i/N), or name their folders with --merge_from"
+        )
+    return found
+
+
+def _shard_marker(folder: Path) -> tuple[int, int, dict[str, Any]]:
+    """``(i, N, marker)`` of a shard folder, from its ``recording.json``."""
+    marker_path = folder / RECORDING_META
+    if folder.is_symlink() or not folder.is_dir() or not marker_path.is_file():
+        raise ValueError(
+            f"{folder} is not a shard of fishbot-record (no folder with a {RECORDING_META}); record it "
+            "with --shard=i/N, or leave it out of --merge_from"
+        )
+    marker = _read_json(marker_path, "shard marker")
+    shard = marker.get("shard") if isinstance(marker, dict) else None
+    if not isinstance(shard, str) or not isinstance(marker.get("scenes"), dict):
+        raise ValueError(
+            f"{folder} is not a shard folder (its {RECORDING_META} names no shard); merge only folders "
+            "recorded with --shard=i/N"
+        )
+    index, count = parse_shard(shard)
+    return index, count, marker
+
+
+def check_shards(
+    config: RecordConfig, plan: list[Scene], root: Path, folders: list[Path]
+) -> list[tuple[Scene, dict, Path]]:
+    """Prove that ``folders`` are the N complete shards of this recipe's plan, each scene exactly once.
+
+    Each shard must be this recipe's (its marker's recipe identity and scene hashes, and the checks of a
+    resume: no foreign files, every scene this plan's), all shards ``0..N-1`` of one N must be there
+    once, and each must hold all its scenes finished.
+
+    Returns:
+        Per plan scene, in plan order: the scene, its ``scene.json`` and its part folder.
+
+    Raises:
+        ValueError: a shard is missing, unfinished, duplicated or not this recipe's (one sentence).
+    """
+    wanted, hashes = recipe_identity(_jsonable(config)), plan_hashes(plan)
+    shards: dict[tuple[int, int], Path] = {}
+    for folder in folders:
+        index, count, marker = _shard_marker(folder)
+        if not config.merge_from and folder != shard_dir(root, index, count):
+            raise ValueError(
+                f"{folder} holds shard {index}/{count} by its {RECORDING_META}, not the shard its name "
+                f"says; rename it to {shard_dir(root, index, count).name} or move it away"
+            )
+        differences = _differences(marker.get("recipe"), wanted)
+        differences += [f"the plan's {n}" for n, h in marker["scenes"].items() if hashes.get(n, h) != h]
+        if differences:
+            raise ValueError(
+                f"{folder} (shard {index}/{count}) was recorded with another recipe "
+                f"({', '.join(differences[:4])} {'differs' if len(differences) == 1 else 'differ'}); "
+                "merge with the recipe and flags the shards were recorded with, or record that shard again"
+            )
+        if (index, count) in shards:
+            raise ValueError(
+                f"shard {index}/{count} is given twice ({shards[index, count]} and {folder}); "
+                "merge each shard once"
+            )
+        shards[index, count] = folder
+    counts = {n for _, n in shards}
+    if len(counts) > 1:
+        raise ValueError(
+            f"the shard folders split the plan for {' and '.join(map(str, sorted(counts)))} machines; "
+            "merge one set: move the others away or name the folders to merge with --merge_from"
+        )
+    (count,) = counts
+    missing = [i for i in range(count) if (i, count) not in shards]
+    if missing:
+        raise ValueError(
+            f"shard {missing[0]}/{count} is missing ({len(missing)} of {count} shards are), so scenes of "
+            f"the plan would be lost; record it with the same flags and --shard={missing[0]}/{count} "
+            f"(into {shard_dir(root, missing[0], count)}), then merge again"
+        )
+    resume = dataclasses.replace(config, resume=True)
+    sources: list[tuple[Scene, dict, Path]] = []
+    for index in range(count):
+        folder, scenes = shards[index, count], shard_plan(plan, index, count)
+        check_resume(resume, scenes, folder)  # foreign files, scenes of another plan or recipe
+        unfinished = [s.name for s in scenes if not (folder / s.name / SCENE_META).is_file()]
+        if unfinished:
+            raise ValueError(
+                f"shard {index}/{count} ({folder}) has {len(unfinished)} of its {len(scenes)} scenes "
+                f"unfinished ({', '.join(unfinished[:3])}); rerun it with the same flags and "
+                f"--shard={index}/{count} --resume=true, then merge again"
+            )
+        for scene in scenes:
+            sources.append((scene, json.loads((folder / scene.name / SCENE_META).read_text()), folder))
+    sources.sort(key=lambda x: x[0].index)
+    if [s.index for s, _, _ in sources] != [s.index for s in plan]:  # each scene in exactly one shard
+        raise ValueError(f"the shards of {root} do not cover this plan's scenes once each; record them again")
+    staging, parent = shards[0, count], root.parent
+    while not parent.exists():
+        parent = parent.parent
+    if os.stat(staging).st_dev != os.stat(parent).st_dev:
+        raise ValueError(
+            f"shard 0/{count} ({staging}), where the merge is staged, is on another filesystem than "
+            f"--root {root}; move it next to the root"
+        )
+    return [(s, meta, folder / s.name) for s, meta, folder in sources]
+
+
+def merge_shards(config: RecordConfig, plan: list[Scene], root: Path) -> RecordResult:
+    """``--merge=true``: join the N shards of this recipe into ``root``, as one machine records it.
+
+    Everything is checked before anything is written (:func:`check_shards`, :func:`check_root`); the
+    merge is staged in shard 0's folder. With ``keep_parts=false`` the shard folders are removed after.
+
+    Raises:
+        ValueError: the shards or ``root`` are not this recipe's complete recording (one sentence).
+    """
+    folders = find_shards(config, root)
+    if not root.parent.exists():  # shards named with --merge_from: refuse before making a folder
+        check_shards(config, plan, root, folders)
+        root.parent.mkdir(parents=True)
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(root_lock(root))
+        for folder in folders:  # no shard may still be recording while it is merged
+            stack.enter_context(root_lock(folder, f"the shard {folder}"))
+        sources = check_shards(config, plan, root, folders)
+        check_root(config, plan, root)
+        t0 = time.perf_counter()
+        staging = sources[0][2].parent
+        frames = merge(
+            config,
+            [s for s, _, _ in sources],
+            [m for _, m, _ in sources],
+            root,
+            complete=True,
+            sources=[p for _, _, p in sources],
+            staging=staging,
+        )
+        if not config.keep_parts:
+            for folder in folders:
+                remove_parts(folder)
+        episodes = sum(m["n_fish"] for _, m, _ in sources)
+        seconds = time.perf_counter() - t0
+        return RecordResult(root, episodes, frames, seconds, complete=True, merged=len(folders))
 
 
 def _labelled_gate_pose_stats(root: Path) -> None:

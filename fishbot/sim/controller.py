@@ -41,6 +41,7 @@ class MotionController:
         self.dt = dt
         self.ki = np.asarray(ki, dtype=np.float64)
         self.limit = np.asarray(integral_limit, dtype=np.float64)
+        self._neg_limit = -self.limit
         self.integral = np.zeros((n_fish, 4))
         self.previous = np.zeros((n_fish, 4))
 
@@ -56,7 +57,9 @@ class MotionController:
         measured = body_velocity[:, COMMANDED_AXES]
         self.integral += self.ki * (self.previous - measured) * self.dt
         self.previous[:] = command
-        np.clip(self.integral, -self.limit, self.limit, out=self.integral)
+        # np.clip as two in-place ufuncs (same numbers, a fraction of its Python-side cost per step).
+        np.maximum(self.integral, self._neg_limit, out=self.integral)
+        np.minimum(self.integral, self.limit, out=self.integral)
         targets = np.zeros((command.shape[0], 6))
         targets[:, COMMANDED_AXES] = command + self.integral
         return targets

@@ -125,6 +125,13 @@ def eq5_rates(pose: Sequence[float], nu: Sequence[float]) -> tuple[float, ...]:
     """
     _, _, _, phi, theta, psi = pose
     u, v, w, p, q, r = nu
+    return _eq5(phi, theta, psi, u, v, w, p, q, r)
+
+
+def _eq5(
+    phi: float, theta: float, psi: float, u: float, v: float, w: float, p: float, q: float, r: float
+) -> tuple[float, float, float, float, float, float]:
+    """:func:`eq5_rates` on unpacked scalars (only the attitude of the pose enters Eq. 5)."""
     sf, cf = math.sin(phi), math.cos(phi)
     st, ct = math.sin(theta), math.cos(theta)
     sp, cp = math.sin(psi), math.cos(psi)
@@ -162,23 +169,42 @@ def integrate(pose: np.ndarray, nu: np.ndarray, dt: float, substeps: int = 1) ->
     nus = np.asarray(nu, dtype=np.float64)
     if x.shape[-1] != 6 or nus.shape != x.shape:
         raise ValueError(f"pose and nu need the same shape (..., 6), got {x.shape} and {nus.shape}")
+    rows = integrate_rows(x.reshape(-1, 6).tolist(), nus.reshape(-1, 6).tolist(), dt, substeps)
+    return np.array(rows, dtype=np.float64).reshape(x.shape)
+
+
+def integrate_rows(
+    poses: list[list[float]], nus: list[list[float]], dt: float, substeps: int = 1
+) -> list[list[float]]:
+    """:func:`integrate` on Python lists, one ``[ξ, η, ζ, φ, θ, ψ]`` row per fish (no checks).
+
+    The env's integrator: a school's few fish cost less as scalars than as small numpy arrays.
+    """
     h = dt / substeps
-    flat, flat_nu = x.reshape(-1, 6), nus.reshape(-1, 6)
-    for i in range(len(flat)):
-        y = flat[i].tolist()
-        n = flat_nu[i].tolist()
+    # RK4 unrolled: Eq. 5 reads only the stage's attitude, so the stages carry just the three
+    # angles. Every sum is the textbook form's in its order (``a + 0.5 * h * b`` is
+    # ``a + (0.5 * h) * b``), so the result is bit-identical to stepping full 6-vectors.
+    hh, h6 = 0.5 * h, h / 6.0
+    pi, two_pi = math.pi, 2 * math.pi
+    out = []
+    for y, (u, v, w, p, q, r) in zip(poses, nus, strict=True):
         for _ in range(substeps):
-            k1 = eq5_rates(y, n)
-            k2 = eq5_rates([a + 0.5 * h * b for a, b in zip(y, k1, strict=True)], n)
-            k3 = eq5_rates([a + 0.5 * h * b for a, b in zip(y, k2, strict=True)], n)
-            k4 = eq5_rates([a + h * b for a, b in zip(y, k3, strict=True)], n)
+            a3, a4, a5 = y[3], y[4], y[5]
+            k1 = _eq5(a3, a4, a5, u, v, w, p, q, r)
+            k2 = _eq5(a3 + hh * k1[3], a4 + hh * k1[4], a5 + hh * k1[5], u, v, w, p, q, r)
+            k3 = _eq5(a3 + hh * k2[3], a4 + hh * k2[4], a5 + hh * k2[5], u, v, w, p, q, r)
+            k4 = _eq5(a3 + h * k3[3], a4 + h * k3[4], a5 + h * k3[5], u, v, w, p, q, r)
             y = [
-                a + h / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
-                for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4, strict=True)
+                y[0] + h6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
+                y[1] + h6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]),
+                y[2] + h6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2]),
+                y[3] + h6 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3]),
+                y[4] + h6 * (k1[4] + 2 * k2[4] + 2 * k3[4] + k4[4]),
+                y[5] + h6 * (k1[5] + 2 * k2[5] + 2 * k3[5] + k4[5]),
             ]
-        flat[i] = y
-    x[..., 3:] = wrap_angle(x[..., 3:])
-    return x
+        # wrap_angle in scalars: Python's float % is numpy's (fmod, then the divisor's sign).
+        out.append([*y[:3], *[(a + pi) % two_pi - pi for a in y[3:]]])
+    return out
 
 
 def body_velocity(pose: np.ndarray, rates: np.ndarray) -> np.ndarray:

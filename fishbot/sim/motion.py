@@ -67,8 +67,8 @@ class KinematicMotion:
 
     def __init__(self, start: np.ndarray, control_dt: float):
         self.control_dt = control_dt
-        self.poses = start.copy()
-        self.velocities = np.zeros((len(start), 6))
+        self.poses: np.ndarray = start.copy()
+        self.velocities: np.ndarray = np.zeros((len(start), 6))
 
     def reset(self, physics: FishPhysics) -> None:
         """Start from the poses in ``physics``, at rest."""
@@ -78,16 +78,18 @@ class KinematicMotion:
     def advance(self, physics: FishPhysics, command: np.ndarray, active: np.ndarray) -> bool:
         """Integrate Eq. 5 for one control step and place the bodies (see :class:`MotionModel`)."""
         pose = self.poses
-        nu = np.zeros((len(pose), 6))
-        nu[:, :3] = command[:, :3]
-        nu[:, 5] = command[:, 3]
-        nu[:, 3] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 3]
-        nu[:, 4] = -ATTITUDE_GAIN_KINEMATIC * pose[:, 4]
-        if not active.all():
-            nu[~active] = 0.0
+        k = ATTITUDE_GAIN_KINEMATIC
+        rows = pose.tolist()
+        # ν = [u, v, w, -k φ, -k θ, r] (zero for a finished fish), built as Python rows: the
+        # integrator works on scalars, and the same products as numpy's give the same numbers.
+        nu_rows = [
+            [c[0], c[1], c[2], -k * y[3], -k * y[4], c[3]] if a else [0.0] * 6
+            for c, y, a in zip(command.tolist(), rows, active.tolist(), strict=True)
+        ]
+        nu = np.array(nu_rows, dtype=np.float64)
         diverged = False
         try:
-            new_pose = kinematics.integrate(pose, nu, self.control_dt)
+            new_pose = np.array(kinematics.integrate_rows(rows, nu_rows, self.control_dt), dtype=np.float64)
         except kinematics.KinematicSingularityError:
             new_pose, diverged = pose, True
         if not np.isfinite(new_pose).all():

@@ -55,6 +55,11 @@ class FishPhysics:
         self._qvel_idx = np.array(
             [[m.joint(sc.fish_joint(i, a)).dofadr[0] for a in order] for i in range(n_fish)]
         )
+        # Views into MjData's fixed buffers, fetched once (each attribute access builds a new view).
+        self._qpos = self.data.qpos
+        self._qvel = self.data.qvel
+        self._warning_number = self.data.warning.number
+        self._divergence_warnings = np.array(DIVERGENCE_WARNINGS)
         self.actuator_ids = np.array(
             [[m.actuator(f"{sc.fish_body(i)}_{a}").id for a in sc.ACTUATED_AXES] for i in range(n_fish)]
         )
@@ -87,8 +92,8 @@ class FishPhysics:
 
         The fish's joints are the pose coordinates themselves (``fishbot.sim.scene``), so this is a copy.
         """
-        self.data.qpos[self._qpos_idx] = poses
-        self.data.qvel[self._qvel_idx] = 0.0 if rates is None else rates
+        self._qpos[self._qpos_idx] = poses
+        self._qvel[self._qvel_idx] = 0.0 if rates is None else rates
 
     def rotations(self) -> np.ndarray:
         """Body→world rotation matrices (N, 3, 3) (the paper's S)."""
@@ -96,21 +101,21 @@ class FishPhysics:
 
     def poses(self) -> np.ndarray:
         """Fish poses (N, 6) ``[x, y, z, roll, pitch, yaw]`` (the paper's η), yaw wrapped."""
-        pose = self.data.qpos[self._qpos_idx]
+        pose = self._qpos[self._qpos_idx]
         pose[:, 5] = wrap_angle(pose[:, 5])
         return pose
 
     def body_velocities(self) -> np.ndarray:
         """Body-frame velocities (N, 6) ``[u, v, w, p, q, r]`` (the paper's ν): Eq. 4 inverted."""
-        return body_velocity(self.data.qpos[self._qpos_idx], self.data.qvel[self._qvel_idx])
+        return body_velocity(self._qpos[self._qpos_idx], self._qvel[self._qvel_idx])
 
     def is_finite(self) -> bool:
         """False once the simulation state holds a NaN or inf (a diverged simulation)."""
-        return bool(np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all())
+        return bool(np.isfinite(self._qpos).all() and np.isfinite(self._qvel).all())
 
     def divergence_warnings(self) -> int:
         """How often MuJoCo has flagged bad accelerations, velocities or positions since the reset."""
-        return int(self.data.warning.number[DIVERGENCE_WARNINGS].sum())
+        return int(self._warning_number[self._divergence_warnings].sum())
 
     # --- scene switches -------------------------------------------------------------------------
     def set_fish_contacts(self, fish: np.ndarray | slice, enabled: bool) -> None:

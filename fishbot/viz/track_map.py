@@ -69,6 +69,13 @@ class TrackMap:
             self.zoom_corner = (0, 0)
         normals, lefts = gate_frames(track)
         self.normals, self.lefts = normals[:, :2], lefts[:, :2]
+        # Per gate, world xy of its two ends and its centre (K, 2): the static half of every frame.
+        half = track.spec.gate.width / 2
+        centres = track.gate_pos[:, :2]
+        self._gate_ends = np.stack([centres - self.lefts * half, centres + self.lefts * half], axis=1)
+        self._gate_centres = centres
+        # The full map with its gates drawn, per set of dimmed gates (it changes once per gate passed).
+        self._gate_layers: dict[frozenset[int], np.ndarray] = {}
         self.background = np.empty((self.height, self.width, 3), dtype=np.uint8)
         self.background[:] = self.BG
         step = 10.0 if max(extent) > 40 else 5.0
@@ -116,6 +123,58 @@ class TrackMap:
             counts.append(int(inside.sum()))
         return corners[int(np.argmin(counts))]
 
+    def _upcoming(self, targets: np.ndarray | None) -> frozenset[int]:
+        """The gates still ahead of some fish (drawn bright): all when ``targets`` is None."""
+        t = self.track
+        if targets is None:
+            return frozenset(range(len(t.gate_pos)))
+        return frozenset(int(g) for g in t.sequence[int(np.min(targets)) :])
+
+    def _draw_gates(
+        self,
+        img: np.ndarray,
+        centre: np.ndarray,
+        scale: float,
+        centre_px: tuple[float, float],
+        upcoming: frozenset[int],
+    ) -> None:
+        """Draw every gate (opening and a normal tick) onto ``img`` in place."""
+        k = len(self._gate_centres)
+        ends = self._px(self._gate_ends.reshape(-1, 2), centre, scale, centre_px).reshape(k, 2, 2)
+        tips = self._px(self._gate_centres + self.normals * max(0.6, 6 / scale), centre, scale, centre_px)
+        # Rounded once for all gates (the same numbers the per-gate rounding gave).
+        ends_i = ends.round().astype(int).tolist()
+        mids_i = ends.mean(axis=1).round().astype(int).tolist()
+        tips_i = tips.round().astype(int).tolist()
+        for g in range(k):
+            colour = self.GATE if g in upcoming else self.GATE_DIM
+            (ax, ay), (bx, by) = ends_i[g]
+            cv2.line(img, (ax, ay), (bx, by), colour, 2, cv2.LINE_AA)
+            cv2.line(img, tuple(mids_i[g]), tuple(tips_i[g]), colour, 1, cv2.LINE_AA)
+
+    def _draw_fish(
+        self,
+        img: np.ndarray,
+        centre: np.ndarray,
+        scale: float,
+        centre_px: tuple[float, float],
+        poses: np.ndarray,
+        trails: Sequence[np.ndarray],
+        fish_r: int,
+    ) -> None:
+        """Draw trails, then fish (a disc and a heading tick) onto ``img`` in place."""
+        for i, tr in enumerate(trails):
+            if len(tr) > 1:
+                pts = self._px(np.asarray(tr)[:, :2], centre, scale, centre_px).round().astype(np.int32)
+                cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, fish_color_rgb255(i), 1, cv2.LINE_AA)
+        for i, pose in enumerate(poses):
+            colour = fish_color_rgb255(i)
+            p = self._px(pose[None, :2], centre, scale, centre_px)[0]
+            head = p + np.array([math.cos(pose[5]), -math.sin(pose[5])]) * fish_r * 2.5
+            pi, hi = p.round().astype(int), head.round().astype(int)
+            cv2.circle(img, (int(pi[0]), int(pi[1])), fish_r, colour, -1, cv2.LINE_AA)
+            cv2.line(img, (int(pi[0]), int(pi[1])), (int(hi[0]), int(hi[1])), colour, 2, cv2.LINE_AA)
+
     def _draw(
         self,
         img: np.ndarray,
@@ -128,36 +187,17 @@ class TrackMap:
         targets: np.ndarray | None = None,
     ) -> None:
         """Draw gates, trails and fish onto ``img`` (in place): world ``centre`` at pixel ``centre_px``."""
-        t = self.track
-        half = t.spec.gate.width / 2
-        if targets is None:
-            upcoming = set(range(len(t.gate_pos)))
-        else:
-            first = int(np.min(targets))
-            upcoming = {int(g) for g in t.sequence[first:]}
-        for g, p3 in enumerate(t.gate_pos):
-            p = p3[:2]
-            ends = self._px(
-                np.stack([p - self.lefts[g] * half, p + self.lefts[g] * half]), centre, scale, centre_px
-            )
-            tip = self._px((p + self.normals[g] * max(0.6, 6 / scale))[None], centre, scale, centre_px)[0]
-            colour = self.GATE if g in upcoming else self.GATE_DIM
-            a, b = ends.round().astype(int)
-            cv2.line(img, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), colour, 2, cv2.LINE_AA)
-            mid = ends.mean(axis=0).round().astype(int)
-            tip_i = tip.round().astype(int)
-            cv2.line(img, (int(mid[0]), int(mid[1])), (int(tip_i[0]), int(tip_i[1])), colour, 1, cv2.LINE_AA)
-        for i, tr in enumerate(trails):
-            if len(tr) > 1:
-                pts = self._px(np.asarray(tr)[:, :2], centre, scale, centre_px).round().astype(np.int32)
-                cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, fish_color_rgb255(i), 1, cv2.LINE_AA)
-        for i, pose in enumerate(poses):
-            colour = fish_color_rgb255(i)
-            p = self._px(pose[None, :2], centre, scale, centre_px)[0]
-            head = p + np.array([math.cos(pose[5]), -math.sin(pose[5])]) * fish_r * 2.5
-            pi, hi = p.round().astype(int), head.round().astype(int)
-            cv2.circle(img, (int(pi[0]), int(pi[1])), fish_r, colour, -1, cv2.LINE_AA)
-            cv2.line(img, (int(pi[0]), int(pi[1])), (int(hi[0]), int(hi[1])), colour, 2, cv2.LINE_AA)
+        self._draw_gates(img, centre, scale, centre_px, self._upcoming(targets))
+        self._draw_fish(img, centre, scale, centre_px, poses, trails, fish_r)
+
+    def _gate_layer(self, upcoming: frozenset[int]) -> np.ndarray:
+        """The background with the full map's gates drawn (cached per set of bright gates)."""
+        layer = self._gate_layers.get(upcoming)
+        if layer is None:
+            layer = self.background.copy()
+            self._draw_gates(layer, self.centre, self.scale, self.centre_px, upcoming)
+            self._gate_layers[upcoming] = layer
+        return layer
 
     def render(
         self,
@@ -181,8 +221,9 @@ class TrackMap:
         """
         poses = np.asarray(poses, dtype=np.float64).reshape(-1, 6)
         trails = trails if trails is not None else []
-        img = self.background.copy()
-        self._draw(img, self.centre, self.scale, self.centre_px, poses, trails, 3, targets)
+        upcoming = self._upcoming(targets)
+        img = self._gate_layer(upcoming).copy()
+        self._draw_fish(img, self.centre, self.scale, self.centre_px, poses, trails, 3)
         if self.zoom_px:
             z = self.zoom_px
             inset = np.empty((z, z, 3), dtype=np.uint8)
@@ -196,7 +237,9 @@ class TrackMap:
             lo, hi = xy.min(axis=0), xy.max(axis=0)
             window = float(np.clip((hi - lo).max() + 4.0, self.zoom_m, 4 * self.zoom_m))
             recent = [np.asarray(tr)[-int(20 * window) :] for tr in trails]
-            self._draw(inset, (lo + hi) / 2, z / window, (z / 2, z / 2), poses, recent, 3, targets)
+            mid, zscale = (lo + hi) / 2, z / window
+            self._draw_gates(inset, mid, zscale, (z / 2, z / 2), upcoming)
+            self._draw_fish(inset, mid, zscale, (z / 2, z / 2), poses, recent, 3)
             cv2.rectangle(inset, (0, 0), (z - 1, z - 1), (200, 210, 215), 1)
             put_text(inset, f"zoom {window:.0f} m", (6, 16), scale=0.4, color=(200, 210, 215))
             x0, y0 = self.zoom_corner

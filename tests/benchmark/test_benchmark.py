@@ -1,6 +1,7 @@
 """fishbot-benchmark: suites, shards, resuming and bad input through its entry point in this process, at toy
 size (the console script end to end: ``tests/e2e/test_e2e_benchmark.py``)."""
 
+import json
 import subprocess
 from pathlib import Path
 
@@ -140,6 +141,38 @@ def test_two_shards_give_the_same_results_as_one_run_and_resume(tmp_path, capsys
     assert [p.stat().st_mtime_ns for p in first] == stamps
 
 
+def test_workers_give_the_results_of_one_worker(toy_checkpoint, tmp_path, capsys):
+    # 5 chunks (the checkpoint's 2, the expert's 3) in 2 spawned workers, each timed chunk with its
+    # env-only copy in a process of its own: the same trial files and report as one worker in line.
+    runs = {}
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}"
+        runs[workers] = out
+        bench(
+            capsys,
+            "--suite=smoke",
+            f"--policy.path={toy_checkpoint}",
+            "--expert=true",
+            "--video=false",
+            f"--output_dir={out}",
+            f"--workers={workers}",
+        )
+    one, two = runs[1], runs[2]
+    assert (one / "results.json").read_bytes() == (two / "results.json").read_bytes()
+    assert (one / "table.md").read_text() == (two / "table.md").read_text()
+    files = sorted(p.relative_to(one) for p in one.rglob("trial-*"))
+    assert files == sorted(p.relative_to(two) for p in two.rglob("trial-*")) and len(files) == 6 + 4
+    for rel in files:
+        if rel.suffix == ".npy":
+            assert np.array_equal(np.load(one / rel), np.load(two / rel))
+        else:  # trajectories included; only the wall-clock timing differs
+            a, b = (json.loads((run / rel).read_text()) for run in (one, two))
+            assert (a.pop("timing") is None) == (b.pop("timing") is None)
+            assert a == b
+    timing = json.loads((two / "timing.json").read_text())
+    assert len(timing) == 4 and all(t["env_only_steps_per_s"] > 0 and t["ratio"] > 0 for t in timing)
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -147,6 +180,8 @@ def test_two_shards_give_the_same_results_as_one_run_and_resume(tmp_path, capsys
         (["--policy.path={tmp}"], "is not a LeRobot checkpoint folder (no config.json)"),
         (["--policy.path={ckpt}", "--fpv_width=32", "--fpv_height=32"], "was trained on 64x64 FPV images"),
         (["--expert=true", "--shard=2/2"], "--shard must be i/N"),
+        (["--expert=true", "--workers=0"], "--workers must be a whole number >= 1"),
+        (["--expert=true", "--workers=-2"], "--workers must be a whole number >= 1"),
         ([], "nothing to benchmark"),
     ],
 )

@@ -96,6 +96,9 @@ ROWS = [
     ("fishbot-record", ["--recipe=fishbot_smoke", "--root=a_file/ds"], "not writable"),
     ("fishbot-record", ["--policy_path=empty"], "not a LeRobot checkpoint folder"),
     ("fishbot-record", ["--unlabelled_fraction=2"], "--unlabelled_fraction must be in [0, 1]"),
+    ("fishbot-record", ["--shard=2/2"], "--shard must be i/N"),
+    ("fishbot-record", ["--merge=true", "--shard=0/2"], "leave out --shard=0/2"),
+    ("fishbot-record", ["--merge=true"], "found no shard folders"),
     (
         "fishbot-record",
         ["--recipe=fishbot_smoke", "--root=thesis", "--resume=true"],

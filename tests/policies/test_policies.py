@@ -381,3 +381,22 @@ def test_old_config_migration_stays_strict_about_unknown_fields(tmp_path):
     )
     with pytest.raises(DecodingError, match="n_zz"):
         PreTrainedConfig.from_pretrained(tmp_path)
+
+
+def test_the_inference_max_pool_is_the_max_pool_bit_for_bit():
+    """``DroNetEncoder`` pools with ``max_pool_2x2`` under no_grad: exactly ``nn.MaxPool2d(2)``."""
+    from fishbot.policies.common.modules import DroNetEncoder, max_pool_2x2
+
+    gen = torch.Generator().manual_seed(0)
+    x = torch.randn(5, 7, 33, 18, generator=gen)  # an odd row count: the last row is dropped
+    x[0, 0, 0, 0] = float("nan")
+    ref = torch.nn.MaxPool2d(2)(x)
+    assert max_pool_2x2(x).shape == ref.shape == (5, 7, 16, 9)
+    assert torch.equal(torch.nan_to_num(max_pool_2x2(x), nan=7.0), torch.nan_to_num(ref, nan=7.0))
+    assert torch.isnan(max_pool_2x2(x)[0, 0, 0, 0])
+    enc = DroNetEncoder(10, (32, 64, 128), (64, 64)).eval()
+    image = torch.rand(30, 3, 64, 64, generator=gen) * 2 - 1
+    with torch.no_grad():
+        fast = enc(image)
+    stock = enc.head(enc.blocks(enc.stem(image)))  # grad enabled: nn.MaxPool2d
+    assert torch.equal(fast[0], stock[:, :10].detach()) and torch.equal(fast[1], stock[:, 10:].detach())

@@ -1,7 +1,9 @@
 """The recorder: real LeRobot datasets on disk, its entry point in this process (the console script under
 real signals: ``tests/e2e/test_e2e_recording.py``)."""
 
+import functools
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -106,22 +108,70 @@ def test_same_recipe_same_dataset_images_identical(tmp_path):
     assert [x["bytes"] for x in da[schema.KEY_IMAGE]] == [x["bytes"] for x in db[schema.KEY_IMAGE]]
 
 
-def test_speedups_write_identical_files(tmp_path):
-    config = smoke(tmp_path / "x")
-    scene = make_plan(config)[1]
-    (tmp_path / "fast").mkdir()
-    (tmp_path / "slow").mkdir()
-    rec.record_scene(config, scene, tmp_path / "fast")
-    import fishbot.recording.recorder as module
+@pytest.mark.parametrize("image_dtype", ["video", "image"])
+def test_fast_writer_records_the_plain_writers_bytes(tmp_path, monkeypatch, image_dtype):
+    # Streamed encoding, sampled stats and the batched embedding against LeRobot's plain writer (PNGs
+    # written and read back, no speed-ups): every file of the recording is the same.
+    def files(root: Path) -> dict[str, bytes]:
+        return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
 
-    original = module.fast_episode_writes
-    module.fast_episode_writes = lambda ds: __import__("contextlib").nullcontext()
-    try:
-        rec.record_scene(config, scene, tmp_path / "slow")
-    finally:
-        module.fast_episode_writes = original
-    fast, slow = read_data(tmp_path / "fast" / scene.name), read_data(tmp_path / "slow" / scene.name)
-    pd.testing.assert_frame_equal(fast, slow)
+    root = tmp_path / "ds"
+    config = smoke(root, f"--image_dtype={image_dtype}", "--keep_parts=false")
+    plain_scene = functools.partial(rec.record_scene, fast_writer=False)
+    with monkeypatch.context() as m:
+        m.setattr(rec, "record_scene", plain_scene)
+        rec.record(config)
+    plain = files(root)
+    shutil.rmtree(root)
+    rec.record(config)
+    fast = files(root)
+    assert any(name.endswith(".mp4" if image_dtype == "video" else ".parquet") for name in fast)
+    assert sorted(fast) == sorted(plain)
+    assert [name for name in fast if fast[name] != plain[name]] == []
+
+
+def test_sampled_stats_tracker_equals_lerobots_episode_stats():
+    from lerobot.datasets.compute_stats import compute_episode_stats
+
+    from fishbot.recording.lerobot_speedups import SampledImageStats
+
+    rng = np.random.default_rng(0)
+    frames = rng.integers(0, 256, size=(137, 64, 48, 3), dtype=np.uint8)
+    tracker = SampledImageStats((3, 64, 48))
+    for f in frames:  # as LeRobot's encoder thread hands a frame over: (H*W, C)
+        tracker.update(f.transpose(2, 0, 1).transpose(1, 2, 0).reshape(-1, 3))
+    streamed = {k: v if k == "count" else np.squeeze(v.reshape(1, -1, 1, 1) / 255.0, axis=0)
+                for k, v in tracker.get_statistics().items()}  # fmt: skip
+    paths = []
+    from PIL import Image
+
+    for i, f in enumerate(frames):
+        paths.append(str(Path(__import__("tempfile").gettempdir()) / f"fishbot_stats_{i}.png"))
+        Image.fromarray(f).save(paths[-1])
+    features = {"cam": {"dtype": "video", "shape": (64, 48, 3)}}
+    plain = compute_episode_stats({"cam": paths}, features)["cam"]
+    assert sorted(streamed) == sorted(plain)
+    for k in plain:
+        np.testing.assert_array_equal(streamed[k], plain[k])
+
+
+def test_a_streamed_scene_with_a_lost_frame_is_refused(tmp_path, monkeypatch):
+    # LeRobot's streaming encoder drops a frame when its queue is full; the recorder counts them.
+    from lerobot.datasets import video_utils
+
+    feed = video_utils.StreamingVideoEncoder.feed_frame
+    calls = {"n": 0}
+
+    def lossy(self, key, image):
+        calls["n"] += 1
+        if calls["n"] != 7:
+            feed(self, key, image)
+
+    monkeypatch.setattr(video_utils.StreamingVideoEncoder, "feed_frame", lossy)
+    config = smoke(tmp_path / "x")
+    with pytest.raises(RuntimeError, match="expected"):
+        rec.record_scene(config, make_plan(config)[0], tmp_path)
+    assert not (tmp_path / make_plan(config)[0].name).exists()
 
 
 def test_inspection_outputs(smoke_dataset, tmp_path):

@@ -1,0 +1,200 @@
+"""Decode each video file once per process, then serve ``LeRobotDataset`` frames from memory.
+
+LeRobot 0.6.1's PyAV reader reopens the mp4 and seeks for every sample (≈3–4 ms for a 64×64 frame on
+a 2-core CPU, against ≈0.5 ms for an image-dtype row), so on a CPU training from a video recording is
+bound by decoding. fishbot's videos are small (64×64, a whole recording is a few hundred MB decoded),
+so the cache decodes a file front to back the first time one of its frames is asked for and keeps its
+frames as ``uint8`` in memory; every later sample is an index into that array. Each dataloader worker
+holds its own copy (the cache lives in the worker process).
+
+It is exact: a decoder returns the same pixels whichever way it reaches a frame, and the frame chosen
+for a query timestamp (the closest, the first of equal distances, refused beyond the tolerance) is
+chosen as LeRobot's PyAV reader chooses it (``tests/recording/test_video_cache.py`` compares both on
+every frame of a recording). It only serves ``video_backend="pyav"`` reads of RGB videos that fit its
+budget; anything else goes to LeRobot's own decoder.
+
+:func:`install` is called when LeRobot loads the fishbot plugin (``lerobot-train`` and ``lerobot-eval``
+with a fishbot policy), so the stock command line uses it. ``FISHBOT_VIDEO_CACHE_MB`` sets the budget
+per process in MiB (default 2048; ``0`` turns the cache off). Remove this module once LeRobot caches
+decoded frames itself.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+logger = logging.getLogger(__name__)
+
+ENV_BUDGET = "FISHBOT_VIDEO_CACHE_MB"
+DEFAULT_BUDGET_MB = 2048
+
+
+def budget_bytes() -> int:
+    """The cache's budget per process, from ``FISHBOT_VIDEO_CACHE_MB`` (MiB).
+
+    Raises:
+        ValueError: the variable is not a non-negative integer.
+    """
+    raw = os.environ.get(ENV_BUDGET, str(DEFAULT_BUDGET_MB)).strip()
+    try:
+        mb = int(raw)
+    except ValueError:
+        mb = -1
+    if mb < 0:
+        raise ValueError(
+            f"{ENV_BUDGET} must be a whole number of MiB >= 0 (0 turns the cache off), got {raw!r}"
+        )
+    return mb << 20
+
+
+class DecodedVideos:
+    """An LRU of fully decoded video files within a byte budget (one per process)."""
+
+    def __init__(self, budget: int):
+        self.budget = budget
+        self._files: OrderedDict[str, tuple[np.ndarray, np.ndarray]] = OrderedDict()
+        self._too_big: set[str] = set()
+        self._bytes = 0
+        self._lock = threading.Lock()
+
+    def get(self, path: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(frames uint8 (N, 3, H, W), timestamps float32 (N,))`` of ``path``, or None if over budget."""
+        with self._lock:
+            if path in self._files:
+                self._files.move_to_end(path)
+                return self._files[path]
+            if path in self._too_big:
+                return None
+        decoded = _decode_all(path, self.budget)  # outside the lock: decoding takes seconds
+        with self._lock:
+            if decoded is None:
+                self._too_big.add(path)
+                return None
+            size = decoded[0].nbytes
+            while self._files and self._bytes + size > self.budget:
+                _, (old, _) = self._files.popitem(last=False)
+                self._bytes -= old.nbytes
+            self._files[path] = decoded
+            self._bytes += size
+            return decoded
+
+
+def _decode_all(path: str, budget: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """Every frame of ``path`` (RGB, channel first) and its timestamp; None if it would exceed ``budget``."""
+    import av
+
+    with av.open(path) as container:
+        stream = container.streams.video[0]
+        ctx = stream.codec_context
+        time_base = stream.time_base
+        assert time_base is not None  # an mp4 video stream has one
+        n = int(stream.frames or 0)
+        if n == 0 and stream.duration is not None and stream.average_rate:  # no frame count in the header
+            n = int(float(stream.duration * time_base) * float(stream.average_rate)) + 1
+        expected = max(n, 1) * ctx.width * ctx.height * 3
+        if expected > budget:
+            return None
+        frames: list[np.ndarray] = []
+        stamps: list[float] = []
+        for frame in container.decode(stream):
+            if frame.pts is None:
+                continue
+            frames.append(frame.to_ndarray(format="rgb24"))
+            stamps.append(float(frame.pts * time_base))
+    if not frames:
+        return None
+    pixels = np.ascontiguousarray(np.stack(frames).transpose(0, 3, 1, 2))
+    return pixels, np.asarray(stamps, dtype=np.float32)  # float32, as LeRobot compares them
+
+
+def frames_at(
+    frames: np.ndarray, stamps: np.ndarray, timestamps: list[float], tolerance_s: float, video_path: str
+) -> torch.Tensor:
+    """The frames closest to ``timestamps`` (uint8, ``(n, 3, H, W)``), as LeRobot's PyAV reader picks them.
+
+    Raises:
+        FrameTimestampError: a query is not within ``tolerance_s`` of any frame.
+    """
+    from lerobot.datasets.video_utils import FrameTimestampError
+
+    # numpy, not torch: a few small arrays per sample, where torch's intra-op threads cost milliseconds
+    # on a busy CPU
+    query = np.asarray(timestamps, dtype=np.float32)
+    right = np.clip(np.searchsorted(stamps, query), 1, len(stamps) - 1)
+    candidates = np.stack([right - 1, right], axis=1)  # stamps are sorted: the closest is one of these
+    dist = np.abs(query[:, None] - stamps[candidates])
+    pick = dist.argmin(1)  # ties go to the earlier frame, as in LeRobot's argmin over all frames
+    best = dist[np.arange(len(query)), pick]
+    if not (best < tolerance_s).all():
+        raise FrameTimestampError(
+            f"One or several query timestamps violate the tolerance ({best[~(best < tolerance_s)]} > "
+            f"{tolerance_s=}) in {video_path}: the closest decoded frame is too far away in time"
+        )
+    return frames[candidates[np.arange(len(query)), pick]]
+
+
+_cache: DecodedVideos | None = None
+_original: Callable[..., torch.Tensor] | None = None
+
+
+def cached_decode_video_frames(
+    video_path: Path | str,
+    timestamps: list[float],
+    tolerance_s: float,
+    backend: str | None = None,
+    return_uint8: bool = False,
+    is_depth: bool = False,
+) -> torch.Tensor:
+    """Drop-in for LeRobot's ``decode_video_frames``: served from memory for PyAV reads of RGB videos."""
+    assert _original is not None and _cache is not None
+    if backend != "pyav" or is_depth:
+        return _original(video_path, timestamps, tolerance_s, backend, return_uint8, is_depth)
+    decoded = _cache.get(str(video_path))
+    if decoded is None:
+        return _original(video_path, timestamps, tolerance_s, backend, return_uint8, is_depth)
+    frames = frames_at(*decoded, timestamps, tolerance_s, str(video_path))
+    if return_uint8:
+        return torch.from_numpy(frames)
+    # an IEEE float32 division, as LeRobot's ``.type(torch.float32) / 255``: the same bits
+    return torch.from_numpy(np.divide(frames, np.float32(255), dtype=np.float32))
+
+
+def install() -> bool:
+    """Route LeRobot's dataset reads through the cache (idempotent); False if the budget is 0."""
+    global _cache, _original
+    budget = budget_bytes()
+    if budget == 0:
+        return False
+    from lerobot.datasets import dataset_reader
+
+    if _original is None:
+        _original = dataset_reader.decode_video_frames
+        _cache = DecodedVideos(budget)
+        dataset_reader.decode_video_frames = cached_decode_video_frames
+    return True
+
+
+def uninstall() -> None:
+    """Restore LeRobot's own decoder (for comparisons and tests)."""
+    global _cache, _original
+    from lerobot.datasets import dataset_reader
+
+    if _original is not None:
+        dataset_reader.decode_video_frames = _original
+    _cache, _original = None, None
+
+
+def info() -> dict[str, Any]:
+    """What the cache holds now: files, bytes, budget (for logs and tests)."""
+    if _cache is None:
+        return {"installed": False}
+    return {"installed": True, "files": len(_cache._files), "bytes": _cache._bytes, "budget": _cache.budget}

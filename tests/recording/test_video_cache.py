@@ -1,0 +1,92 @@
+"""fishbot's decoded-video cache against LeRobot's own PyAV reader, on a real recording."""
+
+import numpy as np
+import pytest
+import torch
+
+from fishbot import schema
+from fishbot.recording import recorded_repo_id, video_cache
+
+
+@pytest.fixture
+def no_cache():
+    was_installed = video_cache.info()["installed"]
+    video_cache.uninstall()
+    yield
+    video_cache.uninstall()
+    if was_installed:  # as the plugin left it, for the tests that run after these in this process
+        video_cache.install()
+
+
+def frames_of(root, **kwargs):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset(recorded_repo_id(root), root=root, video_backend="pyav", **kwargs)
+    return ds, [ds[i][schema.KEY_IMAGE] for i in range(len(ds))]
+
+
+def test_every_frame_equals_lerobots_reader(smoke_root, no_cache):
+    _, reference = frames_of(smoke_root)
+    assert video_cache.install()
+    ds, cached = frames_of(smoke_root)
+    assert video_cache.info()["files"] == 1  # one decode served every frame
+    assert len(cached) == len(reference) == ds.meta.total_frames
+    assert all(torch.equal(a, b) for a, b in zip(reference, cached, strict=True))
+    assert cached[0].dtype == torch.float32 and cached[0].shape == (3, 64, 64)
+
+
+def test_windows_of_frames_equal_lerobots_reader(smoke_root, no_cache):
+    # delta timestamps ask for several frames per item, clamped at the episode's edges
+    window = {schema.KEY_IMAGE: [-0.2, -0.1, 0.0, 0.1]}
+    _, reference = frames_of(smoke_root, delta_timestamps=window)
+    video_cache.install()
+    _, cached = frames_of(smoke_root, delta_timestamps=window)
+    assert reference[0].shape == (4, 3, 64, 64)
+    assert all(torch.equal(a, b) for a, b in zip(reference, cached, strict=True))
+
+
+def test_timestamps_between_frames_and_beyond_the_tolerance(smoke_root, no_cache):
+    from lerobot.datasets.video_utils import FrameTimestampError, decode_video_frames_pyav
+
+    path = str(next((smoke_root / "videos").rglob("*.mp4")))
+    video_cache.install()
+    cache = video_cache.DecodedVideos(video_cache.budget_bytes())
+    frames, stamps = cache.get(path)
+    dt = float(stamps[1] - stamps[0])
+    queries = [0.0, dt / 2, dt * 0.49, dt * 7.51, float(stamps[-1])]  # exact, a tie, either side
+    expected = decode_video_frames_pyav(path, queries, tolerance_s=dt, return_uint8=True)
+    assert torch.equal(torch.from_numpy(video_cache.frames_at(frames, stamps, queries, dt, path)), expected)
+    beyond = [float(stamps[-1]) + 3 * dt]
+    with pytest.raises(FrameTimestampError):
+        decode_video_frames_pyav(path, beyond, tolerance_s=dt)
+    with pytest.raises(FrameTimestampError, match="too far away"):
+        video_cache.frames_at(frames, stamps, beyond, dt, path)
+
+
+def test_over_budget_files_go_to_lerobots_reader(smoke_root, no_cache, monkeypatch):
+    _, reference = frames_of(smoke_root)
+    monkeypatch.setenv(video_cache.ENV_BUDGET, "0")
+    assert not video_cache.install()  # 0 turns it off
+    monkeypatch.setenv(video_cache.ENV_BUDGET, "1")
+    assert video_cache.install()
+    video_cache._cache.budget = 1000  # smaller than one decoded file
+    _, served = frames_of(smoke_root)
+    assert video_cache.info()["files"] == 0
+    assert all(torch.equal(a, b) for a, b in zip(reference, served, strict=True))
+
+
+@pytest.mark.parametrize("value", ["lots", "-3", "1.5"])
+def test_a_bad_budget_is_refused_in_one_sentence(monkeypatch, value):
+    monkeypatch.setenv(video_cache.ENV_BUDGET, value)
+    with pytest.raises(ValueError, match="FISHBOT_VIDEO_CACHE_MB must be a whole number of MiB"):
+        video_cache.budget_bytes()
+
+
+def test_the_plugin_installs_it():
+    from lerobot.datasets import dataset_reader
+
+    import fishbot.lerobot_plugin  # noqa: F401
+
+    video_cache.install()  # idempotent: the plugin may have run before another test uninstalled it
+    assert dataset_reader.decode_video_frames is video_cache.cached_decode_video_frames
+    assert np.isfinite(video_cache.info()["budget"])
