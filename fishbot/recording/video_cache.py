@@ -13,10 +13,10 @@ chosen as LeRobot's PyAV reader chooses it (``tests/recording/test_video_cache.p
 every frame of a recording). It only serves ``video_backend="pyav"`` reads of RGB videos that fit its
 budget; anything else goes to LeRobot's own decoder.
 
-:func:`install` is called when LeRobot loads the fishbot plugin (``lerobot-train`` and ``lerobot-eval``
-with a fishbot policy), so the stock command line uses it. ``FISHBOT_VIDEO_CACHE_MB`` sets the budget
-per process in MiB (default 2048; ``0`` turns the cache off). Remove this module once LeRobot caches
-decoded frames itself.
+:func:`install` runs when LeRobot imports the fishbot plugin (``lerobot-train`` and ``lerobot-eval``
+import every installed plugin at start), so the stock command line uses it.
+``FISHBOT_VIDEO_CACHE_MB`` sets the budget per process in MiB (default 2048; ``0`` turns the cache
+off). Remove this module once LeRobot caches decoded frames itself.
 """
 
 from __future__ import annotations
@@ -61,29 +61,37 @@ class DecodedVideos:
 
     def __init__(self, budget: int):
         self.budget = budget
-        self._files: OrderedDict[str, tuple[np.ndarray, np.ndarray]] = OrderedDict()
-        self._too_big: set[str] = set()
+        self._files: OrderedDict[tuple[str, int, int, int], tuple[np.ndarray, np.ndarray]] = OrderedDict()
+        self._too_big: set[tuple[str, int, int, int]] = set()
         self._bytes = 0
         self._lock = threading.Lock()
 
     def get(self, path: str) -> tuple[np.ndarray, np.ndarray] | None:
-        """``(frames uint8 (N, 3, H, W), timestamps float32 (N,))`` of ``path``, or None if over budget."""
+        """``(frames uint8 (N, 3, H, W), timestamps float32 (N,))`` of ``path``, or None if over budget.
+
+        A file is known by its path and its identity on disk (inode, size, modification time), so a
+        recording rewritten in place (a resumed recording's merge) is decoded again, never served stale.
+        """
+        st = os.stat(path)
+        key = (path, st.st_ino, st.st_size, st.st_mtime_ns)
         with self._lock:
-            if path in self._files:
-                self._files.move_to_end(path)
-                return self._files[path]
-            if path in self._too_big:
+            if key in self._files:
+                self._files.move_to_end(key)
+                return self._files[key]
+            if key in self._too_big:
                 return None
         decoded = _decode_all(path, self.budget)  # outside the lock: decoding takes seconds
         with self._lock:
             if decoded is None:
-                self._too_big.add(path)
+                self._too_big.add(key)
                 return None
+            for old in [k for k in self._files if k[0] == path]:  # an earlier version of this file
+                self._bytes -= self._files.pop(old)[0].nbytes
             size = decoded[0].nbytes
             while self._files and self._bytes + size > self.budget:
-                _, (old, _) = self._files.popitem(last=False)
-                self._bytes -= old.nbytes
-            self._files[path] = decoded
+                _, (frames, _) = self._files.popitem(last=False)
+                self._bytes -= frames.nbytes
+            self._files[key] = decoded
             self._bytes += size
             return decoded
 

@@ -35,6 +35,37 @@ def test_every_frame_equals_lerobots_reader(smoke_root, no_cache):
     assert cached[0].dtype == torch.float32 and cached[0].shape == (3, 64, 64)
 
 
+def test_a_video_rewritten_in_place_is_decoded_again(smoke_root, no_cache, tmp_path):
+    # A resumed recording's merge replaces its mp4 at the same path: never serve the old frames.
+    import shutil
+
+    import av
+
+    root = tmp_path / "ds"
+    shutil.copytree(smoke_root, root)
+    video = next((root / "videos").rglob("*.mp4"))
+    video_cache.install()
+    frames_of(root)  # every frame read once: the file is in the cache
+    frames, _ = video_cache._cache.get(str(video))
+    shorter = tmp_path / "short.mp4"
+    with av.open(str(video)) as src, av.open(str(shorter), "w") as dst:
+        stream = dst.add_stream("h264", rate=10)
+        stream.width, stream.height, stream.pix_fmt = 64, 64, "yuv420p"
+        for i, frame in enumerate(src.decode(video=0)):
+            if i == 5:
+                break
+            img = frame.to_ndarray(format="rgb24")[::-1].copy()  # other pixels
+            for packet in stream.encode(av.VideoFrame.from_ndarray(img, format="rgb24")):
+                dst.mux(packet)
+        for packet in stream.encode():
+            dst.mux(packet)
+    shorter.replace(video)
+    again, _ = video_cache._cache.get(str(video))
+    assert len(again) == 5 < len(frames)
+    assert not np.array_equal(again[0], frames[0])
+    assert video_cache.info()["files"] == 1  # the old version is dropped
+
+
 def test_windows_of_frames_equal_lerobots_reader(smoke_root, no_cache):
     # delta timestamps ask for several frames per item, clamped at the episode's edges
     window = {schema.KEY_IMAGE: [-0.2, -0.1, 0.0, 0.1]}
