@@ -6,6 +6,9 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export HF_HUB_OFFLINE ?= 1
+# Bytecode caching on even where the shell turns it off: torch's and LeRobot's imports compile ~4,000
+# modules (~10 s) in every process without .pyc files (each test worker, each demo run).
+export PYTHONDONTWRITEBYTECODE :=
 
 .PHONY: setup demo test test-fast speed expert-report lint
 
@@ -18,9 +21,7 @@ $(STAMP): pyproject.toml
 setup: $(STAMP)
 
 demo: setup  ## the main job: 3 fish through the noisy S-track -> outputs/demo/
-	@# Bytecode caching on even where the shell turns it off: torch/lerobot's imports compile ~4,000
-	@# modules (~10 s) on every run without .pyc files; with them a second run starts in ~5 s.
-	PYTHONDONTWRITEBYTECODE= $(BIN)/fishbot-demo
+	$(BIN)/fishbot-demo
 
 test: setup  ## lint (incl. docstrings), type check, then the whole suite on both cores, slowest first
 	$(BIN)/ruff check fishbot tests scripts experiments lerobot_policy_fishbot
