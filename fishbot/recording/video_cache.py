@@ -132,8 +132,6 @@ def frames_at(
     Raises:
         FrameTimestampError: a query is not within ``tolerance_s`` of any frame.
     """
-    from lerobot.datasets.video_utils import FrameTimestampError
-
     # numpy, not torch: a few small arrays per sample, where torch's intra-op threads cost milliseconds
     # on a busy CPU
     query = np.asarray(timestamps, dtype=np.float32)
@@ -143,6 +141,8 @@ def frames_at(
     pick = dist.argmin(1)  # ties go to the earlier frame, as in LeRobot's argmin over all frames
     best = dist[np.arange(len(query)), pick]
     if not (best < tolerance_s).all():
+        from lerobot.datasets.video_utils import FrameTimestampError  # imported when raised, off the hot path
+
         raise FrameTimestampError(
             f"One or several query timestamps violate the tolerance ({best[~(best < tolerance_s)]} > "
             f"{tolerance_s=}) in {video_path}: the closest decoded frame is too far away in time"

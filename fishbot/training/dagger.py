@@ -228,9 +228,13 @@ def dagger(
 
     recipe_info = read_fishbot_meta(root)["recipe"]
     seed = int(recipe_info.get("seed", 0))  # round r: seed + r, new scenes of the training recipe
+
+    def first_seed(recipe: str) -> int:  # a recipe of its own: round r records at its seed + r - 1
+        return record_args([f"--recipe={recipe}"]).seed - 1
+
     recipe = plan.recipe
-    if recipe is not None:  # a recipe of its own: round r records its plan at its seed + r - 1
-        seed = record_args([f"--recipe={recipe}"]).seed - 1
+    if recipe is not None:
+        seed = first_seed(recipe)
     else:  # the dataset's own recording config, as a recipe file
         import yaml
 
@@ -247,9 +251,7 @@ def dagger(
         rounds.append(base / "data")
         for other in plan.extra_recipes:
             data = base / f"data-{Path(other).stem}"
-            record_round(
-                other, record_args([f"--recipe={other}"]).seed - 1 + r, checkpoint, plan.beta, data, extra
-            )
+            record_round(other, first_seed(other) + r, checkpoint, plan.beta, data, extra)
             rounds.append(data)
         aggregate(repo_id, [root, *plan.merge, *rounds], base / "aggregate")
         if plan.keep_stats:

@@ -130,7 +130,7 @@ def test_fast_writer_records_the_plain_writers_bytes(tmp_path, monkeypatch, imag
     assert [name for name in fast if fast[name] != plain[name]] == []
 
 
-def test_sampled_stats_tracker_equals_lerobots_episode_stats():
+def test_sampled_stats_tracker_equals_lerobots_episode_stats(tmp_path):
     from lerobot.datasets.compute_stats import compute_episode_stats
 
     from fishbot.recording.lerobot_speedups import SampledImageStats
@@ -138,15 +138,15 @@ def test_sampled_stats_tracker_equals_lerobots_episode_stats():
     rng = np.random.default_rng(0)
     frames = rng.integers(0, 256, size=(137, 64, 48, 3), dtype=np.uint8)
     tracker = SampledImageStats((3, 64, 48))
-    for f in frames:  # as LeRobot's encoder thread hands a frame over: (H*W, C)
-        tracker.update(f.transpose(2, 0, 1).transpose(1, 2, 0).reshape(-1, 3))
+    for f in frames:  # as LeRobot's encoder thread hands an (H, W, C) frame over: (H*W, C)
+        tracker.update(f.reshape(-1, 3))
     streamed = {k: v if k == "count" else np.squeeze(v.reshape(1, -1, 1, 1) / 255.0, axis=0)
                 for k, v in tracker.get_statistics().items()}  # fmt: skip
     paths = []
     from PIL import Image
 
     for i, f in enumerate(frames):
-        paths.append(str(Path(__import__("tempfile").gettempdir()) / f"fishbot_stats_{i}.png"))
+        paths.append(str(tmp_path / f"frame_{i}.png"))
         Image.fromarray(f).save(paths[-1])
     features = {"cam": {"dtype": "video", "shape": (64, 48, 3)}}
     plain = compute_episode_stats({"cam": paths}, features)["cam"]

@@ -114,10 +114,21 @@ def test_a_bad_budget_is_refused_in_one_sentence(monkeypatch, value):
 
 
 def test_the_plugin_installs_it():
+    # In a fresh interpreter: this process's tests install and uninstall the cache themselves.
+    import subprocess
+    import sys
+
+    probe = (
+        "import lerobot_policy_fishbot\n"
+        "from lerobot.datasets import dataset_reader\n"
+        "from fishbot.recording import video_cache\n"
+        "print(dataset_reader.decode_video_frames is video_cache.cached_decode_video_frames)\n"
+        "print(video_cache.info()['budget'])"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["True", str(video_cache.DEFAULT_BUDGET_MB << 20)]
+    video_cache.install()  # idempotent here, where another test may have uninstalled it
     from lerobot.datasets import dataset_reader
 
-    import fishbot.lerobot_plugin  # noqa: F401
-
-    video_cache.install()  # idempotent: the plugin may have run before another test uninstalled it
     assert dataset_reader.decode_video_frames is video_cache.cached_decode_video_frames
     assert np.isfinite(video_cache.info()["budget"])
