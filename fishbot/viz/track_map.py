@@ -146,11 +146,10 @@ class TrackMap:
         ends_i = ends.round().astype(int).tolist()
         mids_i = ends.mean(axis=1).round().astype(int).tolist()
         tips_i = tips.round().astype(int).tolist()
-        for g in range(k):
+        for g, ((a, b), mid, tip) in enumerate(zip(ends_i, mids_i, tips_i, strict=True)):
             colour = self.GATE if g in upcoming else self.GATE_DIM
-            (ax, ay), (bx, by) = ends_i[g]
-            cv2.line(img, (ax, ay), (bx, by), colour, 2, cv2.LINE_AA)
-            cv2.line(img, tuple(mids_i[g]), tuple(tips_i[g]), colour, 1, cv2.LINE_AA)
+            cv2.line(img, tuple(a), tuple(b), colour, 2, cv2.LINE_AA)
+            cv2.line(img, tuple(mid), tuple(tip), colour, 1, cv2.LINE_AA)
 
     def _draw_fish(
         self,
@@ -174,21 +173,6 @@ class TrackMap:
             pi, hi = p.round().astype(int), head.round().astype(int)
             cv2.circle(img, (int(pi[0]), int(pi[1])), fish_r, colour, -1, cv2.LINE_AA)
             cv2.line(img, (int(pi[0]), int(pi[1])), (int(hi[0]), int(hi[1])), colour, 2, cv2.LINE_AA)
-
-    def _draw(
-        self,
-        img: np.ndarray,
-        centre: np.ndarray,
-        scale: float,
-        centre_px: tuple[float, float],
-        poses: np.ndarray,
-        trails: Sequence[np.ndarray],
-        fish_r: int,
-        targets: np.ndarray | None = None,
-    ) -> None:
-        """Draw gates, trails and fish onto ``img`` (in place): world ``centre`` at pixel ``centre_px``."""
-        self._draw_gates(img, centre, scale, centre_px, self._upcoming(targets))
-        self._draw_fish(img, centre, scale, centre_px, poses, trails, fish_r)
 
     def _gate_layer(self, upcoming: frozenset[int]) -> np.ndarray:
         """The background with the full map's gates drawn (cached per set of bright gates)."""

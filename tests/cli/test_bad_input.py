@@ -120,6 +120,7 @@ ROWS = [
     ("fishbot-benchmark", ["--expert=maybe"], "--expert"),
     ("fishbot-benchmark", [], "nothing to benchmark"),
     # fishbot-demo
+    ("fishbot-demo", ["--torch_threads=0"], "--torch_threads must be an integer >= 1, got 0"),
     ("fishbot-demo", ["--max_steps=-3"], "--max_steps must be an integer >= 1, got -3"),
     ("fishbot-demo", ["--policy=empty"], "not a LeRobot checkpoint folder (no config.json)"),
     ("fishbot-demo", ["--policy=./no_such_folder"], "not a LeRobot checkpoint folder"),
