@@ -22,6 +22,7 @@ from typing import Any
 
 import torch
 
+from fishbot.benchmark import batch
 from fishbot.benchmark.runner import TrialRunner, make_strategies
 from fishbot.benchmark.suites import get_suite
 from fishbot.policies.common import modules
@@ -102,11 +103,8 @@ def main() -> None:
     act, select, step = Timer(), Timer(), Timer()
     actor = runner(False).load(strategy)
     assert isinstance(actor, PolicyActor)
-    orig_act, orig_select = PolicyActor.act, actor.policy.select_action
-    actor.act = act.wrap(orig_act.__get__(actor))  # type: ignore[method-assign]
-    actor.policy.select_action = select.wrap(orig_select)
-    from fishbot.benchmark import batch
-
+    actor.act = act.wrap(actor.act)  # type: ignore[method-assign]
+    actor.policy.select_action = select.wrap(actor.policy.select_action)
     orig_step = batch.SchoolBatch.step
     batch.SchoolBatch.step = step.wrap(orig_step)  # type: ignore[method-assign]
     try:

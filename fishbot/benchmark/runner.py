@@ -27,7 +27,7 @@ import fishbot.policies  # noqa: F401  (registers the policy types LeRobot loads
 from fishbot import schema, viz
 from fishbot.benchmark.suites import Condition, Suite
 from fishbot.benchmark.trial import EpisodeRecorder, fish_results
-from fishbot.benchmark.twin import EnvOnlyTwin, TwinProcess, build_env, trial_env
+from fishbot.benchmark.twin import EnvBuild, EnvOnlyTwin, TwinProcess, build_env, trial_env
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 from fishbot.policies.checkpoint import CheckpointError, checkpoint_fingerprint, checkpoint_kind
 from fishbot.policies.strategy import EXPERT, strategy_name
@@ -259,16 +259,9 @@ class TrialRunner:
         self.time_env = time_env
         self.twin_process = twin_process
 
-    def settings(self) -> dict[str, Any]:
-        """The constructor's arguments (a worker process builds the same runner from them)."""
-        return {
-            "motion_mode": self.motion_mode,
-            "fpv_width": self.fpv_width,
-            "fpv_height": self.fpv_height,
-            "device": self.device,
-            "time_env": self.time_env,
-            "twin_process": self.twin_process,
-        }
+    def build(self, *, pixels: bool, gate_pose: bool = False) -> EnvBuild:
+        """How this runner builds a trial's env (see :class:`~fishbot.benchmark.twin.EnvBuild`)."""
+        return EnvBuild(self.motion_mode, self.fpv_width, self.fpv_height, pixels, gate_pose)
 
     def env(
         self, condition: Condition, trial: int, *, pixels: bool, gate_pose: bool = False
@@ -284,15 +277,7 @@ class TrialRunner:
         Returns:
             The school env.
         """
-        return trial_env(
-            condition,
-            trial,
-            motion_mode=self.motion_mode,
-            fpv_width=self.fpv_width,
-            fpv_height=self.fpv_height,
-            pixels=pixels,
-            gate_pose=gate_pose,
-        )
+        return trial_env(condition, trial, self.build(pixels=pixels, gate_pose=gate_pose))
 
     def actor(self, strategy: Strategy, env: FishSchoolVectorEnv) -> Actor:
         """The strategy's actor for ``env`` (a checkpoint is loaded once and reused).
@@ -346,13 +331,8 @@ class TrialRunner:
         Returns:
             The records (per-fish results, paths, the actions of trial 0, timing on trial 0's chunk).
         """
-        build: dict[str, Any] = {
-            "motion_mode": self.motion_mode,
-            "fpv_width": self.fpv_width,
-            "fpv_height": self.fpv_height,
-            "pixels": strategy.needs_pixels,
-        }
-        env, schools, seeds = build_env(condition, trials, **build)
+        build = self.build(pixels=strategy.needs_pixels)
+        env, schools, seeds = build_env(condition, trials, build)
         with ExitStack() as open_envs:
             open_envs.enter_context(closing(env))
             actor = self.actor(strategy, schools[0])
@@ -363,10 +343,10 @@ class TrialRunner:
             twin: EnvOnlyTwin | TwinProcess | None = None
             if self.time_env and trials[0] == 0:
                 if self.twin_process:
-                    twin = TwinProcess(condition, trials, **build, reset_options=actor.reset_options)
+                    twin = TwinProcess(condition, trials, build, actor.reset_options)
                     open_envs.callback(twin.kill)
                 else:
-                    twin_env, _, _ = build_env(condition, trials, **build)
+                    twin_env, _, _ = build_env(condition, trials, build)
                     twin = EnvOnlyTwin(
                         open_envs.enter_context(closing(twin_env)), seeds[0], actor.reset_options
                     )
@@ -527,13 +507,13 @@ _WORKER_RUNNER: TrialRunner | None = None
 """A worker process's runner (its checkpoints are loaded once, on the first chunk that needs them)."""
 
 
-def _init_worker(settings: dict[str, Any], torch_threads: int) -> None:
-    """Set up a worker process: torch's thread count and the runner that the parent configured."""
+def _init_worker(runner: TrialRunner, torch_threads: int) -> None:
+    """Set up a worker process: torch's thread count and a copy of the parent's runner."""
     import torch
 
     global _WORKER_RUNNER
     torch.set_num_threads(torch_threads)
-    _WORKER_RUNNER = TrialRunner(**settings)
+    _WORKER_RUNNER = runner
 
 
 def _run_chunk(strategy: Strategy, condition: Condition, trials: tuple[int, ...]) -> list[dict[str, Any]]:
@@ -616,7 +596,7 @@ def run_trials(
             max_workers=min(workers, len(pending)),
             mp_context=multiprocessing.get_context("spawn"),
             initializer=_init_worker,
-            initargs=(runner.settings(), torch_threads),
+            initargs=(runner, torch_threads),  # settings only (fishbot.rollout caches the policies)
         ) as pool:
             futures = {
                 pool.submit(_run_chunk, by_name[c.strategy], conditions[c.condition], c.trials): c

@@ -8,8 +8,8 @@ two runs then overlap instead of adding up, still under the same machine load, a
 time is the policy-driven run's own.
 
 The child is ``python -m fishbot.benchmark.twin``: it imports the env only (no torch, no LeRobot), so
-it starts in about a second. It reads one JSON header line (condition, trials, seeds, motion mode,
-image size, reset options) and then the actions of each step as raw float32 bytes on stdin, and
+it starts in about a second. It reads one JSON header line (condition, trials, :class:`EnvBuild`,
+reset options) and then the actions of each step as raw float32 bytes on stdin, and
 answers one JSON line with the seconds spent in its reset and steps when stdin closes.
 """
 
@@ -21,7 +21,7 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from typing import IO, Any
 
 import gymnasium as gym
@@ -32,69 +32,58 @@ from fishbot.benchmark.suites import Condition
 from fishbot.envs.fish_gates_v0 import FishSchoolVectorEnv
 
 
-def trial_env(
-    condition: Condition,
-    trial: int,
-    *,
-    motion_mode: str,
-    fpv_width: int,
-    fpv_height: int,
-    pixels: bool,
-    gate_pose: bool = False,
-) -> FishSchoolVectorEnv:
+@dataclass(frozen=True)
+class EnvBuild:
+    """How a chunk's envs are built: the policy-driven run's, and its env-only copy's (in either process)."""
+
+    motion_mode: str
+    """``kinematic`` or ``dynamic``."""
+    fpv_width: int
+    """FPV width (pixels)."""
+    fpv_height: int
+    """FPV height (pixels)."""
+    pixels: bool
+    """Render the FPV images (vision policies, videos)."""
+    gate_pose: bool = False
+    """Also observe the gate-pose label (diagnostics; no policy reads it)."""
+
+
+def trial_env(condition: Condition, trial: int, build: EnvBuild) -> FishSchoolVectorEnv:
     """The env of one trial.
 
     Args:
         condition: the condition.
         trial: the trial number.
-        motion_mode: ``kinematic`` or ``dynamic``.
-        fpv_width: FPV width (pixels).
-        fpv_height: FPV height (pixels).
-        pixels: render the FPV images (vision policies, videos).
-        gate_pose: also observe the gate-pose label (diagnostics; no policy reads it).
+        build: how it is built.
 
     Returns:
         The school env.
     """
     return FishSchoolVectorEnv(
         config=condition.trial_config(trial).replace(
-            motion_mode=motion_mode,
-            fpv_width=fpv_width,
-            fpv_height=fpv_height,
-            observe_fpv=pixels,
-            observe_gate_pose=gate_pose,
+            motion_mode=build.motion_mode,
+            fpv_width=build.fpv_width,
+            fpv_height=build.fpv_height,
+            observe_fpv=build.pixels,
+            observe_gate_pose=build.gate_pose,
         )
     )
 
 
 def build_env(
-    condition: Condition,
-    trials: tuple[int, ...],
-    *,
-    motion_mode: str,
-    fpv_width: int,
-    fpv_height: int,
-    pixels: bool,
+    condition: Condition, trials: tuple[int, ...], build: EnvBuild
 ) -> tuple[gym.vector.VectorEnv, list[FishSchoolVectorEnv], list[int]]:
     """The env of a chunk's trials: one school, or their schools stepped in lockstep.
 
     Args:
         condition: the condition.
         trials: the trial numbers.
-        motion_mode: ``kinematic`` or ``dynamic``.
-        fpv_width: FPV width (pixels).
-        fpv_height: FPV height (pixels).
-        pixels: render the FPV images.
+        build: how their envs are built.
 
     Returns:
         The vector env, its schools and their reset seeds.
     """
-    schools = [
-        trial_env(
-            condition, k, motion_mode=motion_mode, fpv_width=fpv_width, fpv_height=fpv_height, pixels=pixels
-        )
-        for k in trials
-    ]
+    schools = [trial_env(condition, k, build) for k in trials]
     seeds = [condition.trial_seed(k) for k in trials]
     env: gym.vector.VectorEnv = schools[0] if len(schools) == 1 else SchoolBatch(schools, seeds)
     return env, schools, seeds
@@ -147,10 +136,7 @@ class TwinProcess:
     Args:
         condition: the chunk's condition.
         trials: its trial numbers.
-        motion_mode: ``kinematic`` or ``dynamic``.
-        fpv_width: FPV width (pixels).
-        fpv_height: FPV height (pixels).
-        pixels: render the FPV images (as the run it times does).
+        build: how its env is built (as the run it times builds its own).
         reset_options: the reset options of the run it shadows (JSON-serialisable).
     """
 
@@ -161,20 +147,13 @@ class TwinProcess:
         self,
         condition: Condition,
         trials: tuple[int, ...],
-        *,
-        motion_mode: str,
-        fpv_width: int,
-        fpv_height: int,
-        pixels: bool,
+        build: EnvBuild,
         reset_options: dict[str, Any] | None,
     ):
         header = {
             "condition": asdict(condition),
             "trials": list(trials),
-            "motion_mode": motion_mode,
-            "fpv_width": fpv_width,
-            "fpv_height": fpv_height,
-            "pixels": pixels,
+            "build": asdict(build),
             "reset_options": reset_options,
         }
         self.proc = subprocess.Popen(
@@ -214,15 +193,8 @@ class TwinProcess:
 def _child(stdin: IO[bytes], stdout: IO[bytes]) -> None:
     """The child's side of :class:`TwinProcess`: build, reset, step with every action read, report."""
     header = json.loads(stdin.readline())
-    condition = Condition(**header["condition"])
-    trials = tuple(header["trials"])
     env, _, seeds = build_env(
-        condition,
-        trials,
-        motion_mode=header["motion_mode"],
-        fpv_width=header["fpv_width"],
-        fpv_height=header["fpv_height"],
-        pixels=header["pixels"],
+        Condition(**header["condition"]), tuple(header["trials"]), EnvBuild(**header["build"])
     )
     n = env.num_envs
     size = n * 4 * np.dtype(np.float32).itemsize

@@ -121,6 +121,7 @@ class Plan:
     suite: Suite
     strategies: list[Strategy]
     shard: tuple[int, int]
+    workers: int
     output_dir: Path
 
 
@@ -144,13 +145,13 @@ def plan(cfg: BenchmarkConfig) -> Plan:
         ("--torch_threads", cfg.torch_threads),
     ):
         check_positive(flag, value)
-    parse_workers(cfg.workers)
+    workers = parse_workers(cfg.workers)
     output_dir = cfg.resolved_output_dir()
     check_output_dir(output_dir)
     if cfg.report_only and not (output_dir / "trials").is_dir():
         raise ValueError(f"--report_only: {output_dir} holds no trials/ yet; run the benchmark first")
     strategies = make_strategies(cfg.policy_paths, cfg.labels, cfg.expert, cfg.fpv_width, cfg.fpv_height)
-    return Plan(cfg, suite, strategies, shard, output_dir)
+    return Plan(cfg, suite, strategies, shard, workers, output_dir)
 
 
 def collect(p: Plan) -> tuple[list[dict], int]:
@@ -224,14 +225,13 @@ def run(cfg: BenchmarkConfig) -> dict | None:
     import torch
 
     torch.set_num_threads(cfg.torch_threads)
-    workers = parse_workers(cfg.workers)
     runner = TrialRunner(
         motion_mode=cfg.motion_mode,
         fpv_width=cfg.fpv_width,
         fpv_height=cfg.fpv_height,
         device=cfg.device,
         time_env=cfg.time_env,
-        twin_process=workers > 1,
+        twin_process=p.workers > 1,
     )
     for s in p.strategies:
         runner.load(s)  # a checkpoint that does not load fails here, before anything is written
@@ -244,7 +244,7 @@ def run(cfg: BenchmarkConfig) -> dict | None:
             p.shard,
             cfg.batch_trials,
             progress=cfg.progress,
-            workers=workers,
+            workers=p.workers,
             torch_threads=cfg.torch_threads,
         )
         _, missing = collect(p)
