@@ -21,6 +21,16 @@ STATE_NAMES = ("u", "v", "w", "p", "q", "r", "roll", "pitch")
 Position and yaw are left out on purpose: a vision policy must not read where the gates are.
 """
 
+ENV_STATE_NAMES = ("lane", "nb_range", "nb_bearing")
+"""``observation.environment_state``: what a fish knows of its school, all dimensionless in [-1, 1].
+
+``lane`` is its lane slot in the formation (the lateral offset of its lane in the gate opening divided
+by the lane spacing, + left: -1, 0, +1 for three fish; 0 for a fish alone); ``nb_range`` the range of
+its nearest neighbour divided by the sensing range (1: none within range); ``nb_bearing`` that
+neighbour's bearing in the fish's heading frame divided by π (+ left; 0 when none). The physical
+sensor (range, noise) is documented in docs/simulator.md.
+"""
+
 GATE_POSE_NAMES = ("r", "theta", "psi", "phi_rel")
 """Gate-pose label [r, θ, ψ, φ_rel] of the next gate in the fish body frame (Bonatti et al. 2020)."""
 GATE_POSE_RANGES = np.array(
@@ -32,6 +42,7 @@ GATE_POSE_RANGES = np.array(
 KEY_IMAGE = "observation.images.fpv"
 KEY_STATE = "observation.state"
 KEY_GATE_POSE = "observation.gate_pose"
+KEY_ENV_STATE = "observation.environment_state"
 KEY_ACTION = "action"
 ENV_KEY_PIXELS = "pixels"
 """Env observation key of the camera dict (gymnasium pixel-observation convention)."""
@@ -41,19 +52,22 @@ ENV_KEY_IMAGE = f"{ENV_KEY_PIXELS}/{ENV_CAMERA}"
 """The env-side image key as LeRobot's ``features_map`` spells it (nested dict path)."""
 ENV_KEY_STATE = "agent_pos"
 ENV_KEY_GATE_POSE = "gate_pose"
+ENV_KEY_ENV_STATE = "environment_state"
+"""Env observation key of :data:`ENV_STATE_NAMES` (LeRobot maps it to ``observation.environment_state``)."""
 KEY_GATE_POSE_VALID = "observation.gate_pose_valid"
 """1.0 where ``observation.gate_pose`` is a real label, 0.0 on frames recorded without labels."""
 MIRROR: dict[str, tuple[tuple[int, float, float], ...]] = {
     KEY_ACTION: ((1, -1.0, 0.0), (3, -1.0, 0.0)),
     KEY_GATE_POSE: ((1, -1.0, 0.0), (3, -1.0, -np.pi)),
     KEY_STATE: ((1, -1.0, 0.0), (3, -1.0, 0.0), (5, -1.0, 0.0), (6, -1.0, 0.0)),
+    KEY_ENV_STATE: ((0, -1.0, 0.0), (2, -1.0, 0.0)),
 }
 """What mirroring the camera image left to right does to the targets, as ``(index, scale, offset)``
 in raw units: sway ``v`` and yaw rate ``r`` change sign; the gate's azimuth ``θ`` changes sign and its
 relative yaw maps ``φ_rel → −φ_rel − π`` (a squarely faced gate, −π/2, stays); in the state, sway, roll
-rate, yaw rate and roll change sign. Surge, heave, pitch and the polar angle are unchanged. The world is
-mirrored about the fish's x–z plane, so the expert's command for the mirrored scene is the mirrored
-command."""
+rate, yaw rate and roll change sign; the lane slot and the neighbour's bearing change sign. Surge,
+heave, pitch and the polar angle are unchanged. The world is mirrored about the fish's x–z plane, so
+the expert's command for the mirrored scene is the mirrored command."""
 KEY_REWARD = "next.reward"
 KEY_DONE = "next.done"
 
@@ -69,6 +83,9 @@ def dataset_features(
 ) -> dict[str, dict]:
     """The LeRobot feature schema of every fishbot dataset (the recorder writes exactly this).
 
+    ``observation.environment_state`` is recorded since it was added to the env; a recording made
+    before lacks it (it still loads, and trains every policy that does not read it).
+
     Args:
         fpv_height: FPV image height (pixels).
         fpv_width: FPV image width (pixels).
@@ -83,6 +100,7 @@ def dataset_features(
             "names": ["height", "width", "channels"],
         },
         KEY_STATE: {"dtype": "float32", "shape": (len(STATE_NAMES),), "names": list(STATE_NAMES)},
+        KEY_ENV_STATE: {"dtype": "float32", "shape": (len(ENV_STATE_NAMES),), "names": list(ENV_STATE_NAMES)},
         KEY_GATE_POSE: {"dtype": "float32", "shape": (len(GATE_POSE_NAMES),), "names": list(GATE_POSE_NAMES)},
         KEY_GATE_POSE_VALID: {"dtype": "float32", "shape": (1,), "names": ["labelled"]},
         KEY_ACTION: {"dtype": "float32", "shape": (len(ACTION_NAMES),), "names": list(ACTION_NAMES)},

@@ -1,8 +1,9 @@
-"""Gate tracks: the one home for every track spec (paper §3.2) and the seeded random-track generator.
+"""Gate tracks: the one home for every track spec (paper §3.2) and the seeded track generators.
 
-A :class:`TrackSpec` is a frozen description (kind, gate count, length, noise, seed, gate size);
-:func:`build_track` turns it into a :class:`Track` of concrete gate poses, deterministically: the same
-spec (and therefore the same seed) always gives the same gates.
+A :class:`TrackSpec` is a frozen description (kind, gate count, length, noise, seed, gate size,
+direction); :func:`build_track` turns it into a :class:`Track` of concrete gate poses, deterministically:
+the same spec (and therefore the same seed) always gives the same gates. A ``"cw"`` track is the mirror
+image (y → −y) of its ``"ccw"`` twin: the same gates, heights and noise, turning the other way.
 
 Conventions: x/y horizontal, z up; gates stand at ``DEFAULT_DEPTH_Z`` above the seabed (z = 0) unless
 height noise moves them; a gate's ``yaw`` is the heading of its passage direction (its normal); a fish
@@ -17,6 +18,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -53,7 +55,7 @@ class TrackSpec:
     """Frozen description of a gate track.
 
     ``kind`` selects the geometry: ``"straight"``, ``"s_curve"`` (one sine period), ``"circle"`` or
-    ``"random"`` (a seeded random walk of headings).
+    ``"random"`` (a seeded random walk of headings); ``direction`` which way it turns.
     """
 
     name: str
@@ -84,6 +86,9 @@ class TrackSpec:
     """Seed of the track's own noise (heights, yaws, random headings)."""
     tags: tuple[str, ...] = ()
     """Free labels, e.g. ``("paper",)`` or ``("held_out",)``."""
+    direction: str = "ccw"
+    """``"ccw"``: the geometry as drawn (the circle counter-clockwise, the S's first bend to the left);
+    ``"cw"``: its mirror image about the start's x–z plane (y → −y), from the same seed."""
 
     def validate(self) -> None:
         """Raise ValueError naming the parameter and its allowed range (or type)."""
@@ -105,6 +110,12 @@ class TrackSpec:
             raise ValueError(f"n_gates must be an integer >= 1, got {self.n_gates!r}")
         if self.laps < 1:
             raise ValueError(f"laps must be >= 1, got {self.laps!r}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        if self.direction not in TRACK_DIRECTIONS:
+            raise ValueError(
+                f"direction must be one of {', '.join(TRACK_DIRECTIONS)}, got {self.direction!r}"
+            )
         for name in ("length", "radius", "first_gate_distance"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -125,17 +136,27 @@ class TrackSpec:
             raise ValueError(
                 f"length ({self.length} m) must exceed first_gate_distance ({self.first_gate_distance} m)"
             )
-        if self.kind != "circle" and self.n_gates > 1:
-            spacing = (self.length - self.first_gate_distance) / (self.n_gates - 1)
-            if spacing < 2 * self.gate.width:
+        if self.n_gates > 1:
+            min_spacing = 2 * self.gate.width  # centre to centre
+            if self.kind == "circle":
+                spacing = 2 * self.radius * math.sin(math.pi / self.n_gates)  # the chord
+                ratio = min_spacing / (2 * self.radius)
+                most = int(math.pi / math.asin(ratio)) if ratio < 1 else 1
+                what = f"radius {self.radius} m"
+            else:
+                spacing = (self.length - self.first_gate_distance) / (self.n_gates - 1)
+                most = int((self.length - self.first_gate_distance) / min_spacing) + 1
+                what = f"length {self.length} m"
+            if spacing < min_spacing:
                 raise ValueError(
-                    f"gates would be {spacing:.2f} m apart; need n_gates <= "
-                    f"{int((self.length - self.first_gate_distance) / (2 * self.gate.width)) + 1} for length "
-                    f"{self.length} m and gate width {self.gate.width} m"
+                    f"gates would be {spacing:.2f} m apart; need n_gates <= {most} for {what} and gate "
+                    f"width {self.gate.width} m"
                 )
 
 
 TRACK_KINDS = ("straight", "s_curve", "circle", "random")
+TRACK_DIRECTIONS = ("ccw", "cw")
+"""``TrackSpec.direction``: as drawn, or mirrored (y → −y)."""
 _FLOAT_FIELDS = (
     "length",
     "amplitude",
@@ -258,19 +279,28 @@ def build_track(spec: TrackSpec) -> Track:
     start = np.array(start, dtype=np.float64)
     start[2] = DEFAULT_DEPTH_Z
     yaw = (yaw + np.pi) % (2 * np.pi) - np.pi
+    if spec.direction == "cw":
+        # The mirror image about the start's x-z plane, after every draw: the same seed, the same gates
+        # with y and every heading negated (exactly; only a heading of -pi stays -pi, in [-pi, pi)).
+        pos[:, 1] = -pos[:, 1]
+        yaw = np.where(yaw == -np.pi, yaw, -yaw)
+        start[1] = -start[1]
+        start_yaw = start_yaw if start_yaw == -math.pi else -start_yaw
     sequence = np.tile(np.arange(n), spec.laps)
     return Track(spec, pos, yaw, sequence, start, start_yaw)
 
 
-# --- the registry: the paper's tracks (§3.2) -------------------------------------------------------
+# --- the registry: the paper's tracks (§3.2) and their mirror images ------------------------------
+_S_CURVE = TrackSpec("s_curve", "s_curve", n_gates=10, length=90.0, amplitude=8.0, tags=("paper",))
+_CIRCLE = TrackSpec(
+    "circle", "circle", n_gates=14, length=2 * math.pi * 16.0, radius=16.0, laps=3, tags=("paper",)
+)
 TRACKS: dict[str, TrackSpec] = {
     s.name: s
     for s in (
         TrackSpec("straight", "straight", n_gates=8, length=50.0, tags=("paper",)),
-        TrackSpec("s_curve", "s_curve", n_gates=10, length=90.0, amplitude=8.0, tags=("paper",)),
-        TrackSpec(
-            "circle", "circle", n_gates=14, length=2 * math.pi * 16.0, radius=16.0, laps=3, tags=("paper",)
-        ),
+        _S_CURVE,
+        _CIRCLE,
         TrackSpec(
             "noisy_s_curve",
             "s_curve",
@@ -283,9 +313,14 @@ TRACKS: dict[str, TrackSpec] = {
         ),
         # A short track for quick tests and CI evals.
         TrackSpec("short", "straight", n_gates=3, length=15.0, tags=("smoke",)),
+        # The paper's circle flown clockwise and its S with the first bend to the right.
+        dataclasses.replace(_CIRCLE, name="circle_cw", direction="cw", tags=("mirrored",)),
+        dataclasses.replace(_S_CURVE, name="s_curve_cw", direction="cw", tags=("mirrored",)),
     )
 }
-"""Every named track. The paper's four carry the tag ``"paper"``."""
+"""Every named track. The paper's four carry the tag ``"paper"`` and turn as the paper draws them
+(``direction="ccw"``: the circle counter-clockwise, the S-curve's first bend to the left); ``circle_cw``
+and ``s_curve_cw`` are their mirror images (``direction="cw"``, tag ``"mirrored"``)."""
 
 PAPER_TRACKS = tuple(name for name, s in TRACKS.items() if "paper" in s.tags)
 
@@ -295,28 +330,42 @@ DEFAULT_TRACK = "noisy_s_curve"
 
 RANDOM_TASK_PREFIX = "random:"
 """``--env.task=random:<seed>[,key=value...]`` names a seeded random track (see :func:`get_track_spec`)."""
-_RANDOM_TASK_KEYS = (
-    "n_gates",
-    "spacing",
-    "curvature",
-    "height_noise",
-    "yaw_noise",
-    "gate_width",
-    "gate_height",
-)
+CIRCLE_TASK_PREFIX = "circle:"
+"""``--env.task=circle:<seed>[,key=value...]`` names a seeded circle (see :func:`get_track_spec`)."""
+_RANDOM_TASK_KEYS: dict[str, type] = {
+    "n_gates": int,
+    "spacing": float,
+    "curvature": float,
+    "height_noise": float,
+    "yaw_noise": float,
+    "gate_width": float,
+    "gate_height": float,
+    "direction": str,
+}
+"""The keys of a ``random:`` task and their types."""
+_CIRCLE_TASK_KEYS: dict[str, type] = {"radius": float, "n_gates": int, "laps": int, "direction": str}
+"""The keys of a ``circle:`` task and their types."""
+CIRCLE_RADIUS_RANGE = (10.0, 24.0)
+"""A seeded circle without ``radius`` draws it uniformly from this range (m)."""
+CIRCLE_GATES_RANGE = (10, 18)
+"""A seeded circle without ``n_gates`` draws it uniformly from these integers (both included)."""
 
 
 def get_track_spec(name: str) -> TrackSpec:
     """Resolve a task string to a track spec, with a clear error listing what is accepted.
 
-    Three forms:
+    Four forms:
 
-    * a registry name (:data:`TRACKS`): ``noisy_s_curve``;
+    * a registry name (:data:`TRACKS`): ``noisy_s_curve``, ``circle_cw``;
     * a seeded random track: ``random:<seed>[,key=value...]`` with keys ``n_gates``, ``spacing``,
-      ``curvature``, ``height_noise``, ``yaw_noise``, ``gate_width`` and ``gate_height`` (defaults: those
-      of :func:`random_track_spec`), e.g. ``random:12,curvature=0.09,gate_width=1.3``; the spec's name is
-      the string itself, so it resolves back to the same track;
+      ``curvature``, ``height_noise``, ``yaw_noise``, ``gate_width``, ``gate_height`` and ``direction``
+      (defaults: those of :func:`random_track_spec`), e.g. ``random:12,curvature=0.09,gate_width=1.3``;
+    * a seeded circle started from its centre: ``circle:<seed>[,key=value...]`` with keys ``radius``,
+      ``n_gates``, ``laps`` and ``direction`` (see :func:`circle_track_spec`), e.g.
+      ``circle:4,direction=cw``;
     * a track file: a path ending in ``.json`` holding :class:`TrackSpec` fields (``gate`` as an object).
+
+    A seeded spec's name is the task string itself, so it resolves back to the same track.
 
     Args:
         name: the task string.
@@ -328,34 +377,52 @@ def get_track_spec(name: str) -> TrackSpec:
         return TRACKS[name]
     if name.startswith(RANDOM_TASK_PREFIX):
         return _parse_random_task(name)
+    if name.startswith(CIRCLE_TASK_PREFIX):
+        return _parse_circle_task(name)
     if name.endswith(".json"):
         return track_spec_from_file(name)
     raise ValueError(
         f"unknown track {name!r}; choose one of {sorted(TRACKS)}, a random track "
-        f"'random:<seed>[,key=value...]' (keys: {', '.join(_RANDOM_TASK_KEYS)}) or a track file '<path>.json'"
+        f"'{RANDOM_TASK_PREFIX}<seed>[,key=value...]' (keys: {', '.join(_RANDOM_TASK_KEYS)}), a circle "
+        f"'{CIRCLE_TASK_PREFIX}<seed>[,key=value...]' (keys: {', '.join(_CIRCLE_TASK_KEYS)}) or a track "
+        "file '<path>.json'"
     )
+
+
+def _parse_seeded_task(task: str, prefix: str, keys: dict[str, type]) -> tuple[int, dict[str, Any]]:
+    """``<prefix><seed>[,key=value...]`` → (seed, {key: value}), each value of its key's type.
+
+    Raises:
+        ValueError: naming the task, and the bad seed, pair or value (with the accepted keys).
+    """
+    what = f"{prefix.rstrip(':')} track {task!r}"
+    seed_text, *pairs = task[len(prefix) :].split(",")
+    try:
+        seed = int(seed_text)
+    except ValueError:
+        seed = -1
+    if seed < 0:
+        raise ValueError(f"{what}: the seed must be an integer >= 0, e.g. '{prefix}12', got {seed_text!r}")
+    kwargs: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or key not in keys:
+            raise ValueError(f"{what}: {pair!r} is not key=value with a key in {', '.join(keys)}")
+        if key in kwargs:
+            raise ValueError(f"{what}: {key} is given twice")
+        kind = keys[key]
+        try:
+            kwargs[key] = kind(value)
+        except ValueError:
+            noun = "an integer" if kind is int else "a number"
+            raise ValueError(f"{what}: {key} must be {noun}, got {value!r}") from None
+    return seed, kwargs
 
 
 def _parse_random_task(task: str) -> TrackSpec:
     """``random:<seed>[,key=value...]`` → the seeded random track (see :func:`get_track_spec`)."""
-    seed_text, *pairs = task[len(RANDOM_TASK_PREFIX) :].split(",")
-    try:
-        seed = int(seed_text)
-    except ValueError:
-        raise ValueError(f"random track {task!r}: the seed must be an integer, e.g. 'random:12'") from None
-    kwargs: dict[str, float | int] = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        key = key.strip()
-        if not sep or key not in _RANDOM_TASK_KEYS:
-            raise ValueError(
-                f"random track {task!r}: {pair!r} is not key=value with a key in "
-                f"{', '.join(_RANDOM_TASK_KEYS)}"
-            )
-        try:
-            kwargs[key] = int(value) if key == "n_gates" else float(value)
-        except ValueError:
-            raise ValueError(f"random track {task!r}: {key} must be a number, got {value!r}") from None
+    seed, kwargs = _parse_seeded_task(task, RANDOM_TASK_PREFIX, _RANDOM_TASK_KEYS)
     width, height = kwargs.pop("gate_width", None), kwargs.pop("gate_height", None)
     gate = None
     if width is not None or height is not None:
@@ -364,7 +431,19 @@ def _parse_random_task(task: str) -> TrackSpec:
             width=default.width if width is None else float(width),
             height=default.height if height is None else float(height),
         )
-    return random_track_spec(seed, gate=gate, name=task, **kwargs)  # type: ignore[arg-type]
+    try:
+        return random_track_spec(seed, gate=gate, name=task, **kwargs)
+    except ValueError as e:
+        raise ValueError(f"random track {task!r}: {e}") from None
+
+
+def _parse_circle_task(task: str) -> TrackSpec:
+    """``circle:<seed>[,key=value...]`` → the seeded circle (see :func:`get_track_spec`)."""
+    seed, kwargs = _parse_seeded_task(task, CIRCLE_TASK_PREFIX, _CIRCLE_TASK_KEYS)
+    try:
+        return circle_track_spec(seed, name=task, **kwargs)
+    except ValueError as e:
+        raise ValueError(f"circle track {task!r}: {e}") from None
 
 
 def track_spec_from_file(path: str | Path) -> TrackSpec:
@@ -416,6 +495,7 @@ def random_track_spec(
     yaw_noise: float = 0.2,
     gate: GateSize | None = None,
     name: str | None = None,
+    direction: str = "ccw",
 ) -> TrackSpec:
     """A seeded random track: ``n_gates`` about ``spacing`` metres apart along a random-curvature path.
 
@@ -428,6 +508,8 @@ def random_track_spec(
         yaw_noise: half-range of the gates' yaw noise (rad).
         gate: gate frame size.
         name: registry-style name; defaults to ``random_<seed>``.
+        direction: ``"ccw"``, or ``"cw"`` for the mirror image of the same seed's track (its turns the
+            other way).
     """
     if not (math.isfinite(spacing) and spacing > 0):
         raise ValueError(f"spacing must be a positive number of metres (> 0), got {spacing!r}")
@@ -444,6 +526,55 @@ def random_track_spec(
         gate=gate or GateSize(),
         seed=int(seed),
         tags=("random",),
+        direction=direction,
+    )
+    spec.validate()
+    return spec
+
+
+def circle_track_spec(
+    seed: int,
+    radius: float | None = None,
+    n_gates: int | None = None,
+    laps: int = 1,
+    direction: str = "ccw",
+    gate: GateSize | None = None,
+    name: str | None = None,
+) -> TrackSpec:
+    """A seeded circle of ``n_gates`` evenly spaced gates, started from its centre as the paper's circle.
+
+    The seed draws what is not given, with ``np.random.default_rng(seed)``: the radius uniformly from
+    :data:`CIRCLE_RADIUS_RANGE`, then the gate count uniformly from :data:`CIRCLE_GATES_RANGE` (both are
+    always drawn, so giving one leaves the other as the seed draws it).
+
+    Args:
+        seed: the circle's seed (>= 0); the same seed always gives the same circle.
+        radius: circle radius (m, > 0); None: drawn.
+        n_gates: number of gates (>= 1); None: drawn.
+        laps: how many times the gates are passed (>= 1).
+        direction: ``"ccw"`` (counter-clockwise, as the paper's circle) or ``"cw"``.
+        gate: gate frame size.
+        name: registry-style name; defaults to ``circle_<seed>``.
+    """
+    if not _is_int(seed) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    rng = np.random.default_rng(seed)
+    drawn_radius = float(rng.uniform(*CIRCLE_RADIUS_RANGE))
+    drawn_gates = int(rng.integers(CIRCLE_GATES_RANGE[0], CIRCLE_GATES_RANGE[1] + 1))
+    radius = drawn_radius if radius is None else radius
+    if not (_is_number(radius) and math.isfinite(radius) and radius > 0):
+        raise ValueError(f"radius must be a positive number of metres (> 0), got {radius!r}")
+    spec = TrackSpec(
+        name=name or f"circle_{seed}",
+        kind="circle",
+        n_gates=drawn_gates if n_gates is None else n_gates,
+        length=2 * math.pi * radius,
+        laps=laps,
+        radius=float(radius),
+        gate=gate or GateSize(),
+        seed=int(seed),
+        tags=("circle",),
+        direction=direction,
     )
     spec.validate()
     return spec

@@ -29,7 +29,8 @@ class Condition:
     name: str
     """Short name (a table row, a folder)."""
     task: str
-    """Track name, ``random:{seed},...`` (``{seed}`` becomes the trial's seed) or a track file."""
+    """Track name, ``random:{seed},...`` or ``circle:{seed},...`` (``{seed}`` becomes the trial's seed) or
+    a track file."""
     n_fish: int = 1
     """Fish swimming together in each trial."""
     trials: int = 1

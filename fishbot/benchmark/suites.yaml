@@ -1,10 +1,11 @@
 # Benchmark suites of fishbot-benchmark: the one home of their conditions and seeds.
 #
-# A condition is one scene family: a task (a track name, or a random track 'random:{seed},...' whose
-# {seed} becomes the trial's seed), a school size and a number of trials. Trial k of a condition
-# resets the env with seed `seed + k`; with `water` set, the water, fog and light are drawn per trial
-# from those ranges (start-pose jitter included), otherwise the scene keeps its default look. The env is
-# deterministic, so a fixed track in the default look needs `start_jitter: true` for its trials to differ.
+# A condition is one scene family: a task (a track name, or a seeded track 'random:{seed},...' or
+# 'circle:{seed},...' whose {seed} becomes the trial's seed), a school size and a number of trials.
+# Trial k of a condition resets the env with seed `seed + k`; with `water` set, the water, fog and light
+# are drawn per trial from those ranges (start-pose jitter included), otherwise the scene keeps its
+# default look. The env is deterministic, so a fixed track in the default look needs
+# `start_jitter: true` for its trials to differ.
 
 paper:
   description: >-
@@ -138,6 +139,26 @@ test:
       n_fish: 1
       trials: 5
       seed: 980000
+
+# Beyond the paper: seeded circles (radius 10-24 m, 10-18 gates, one lap) flown both ways from the
+# centre; a new circle per trial. Their track seeds are in no recipe and no other suite (tests/benchmark).
+circles:
+  description: >-
+    Circles of any radius, in either direction, started from the centre: a new seeded circle per
+    trial (radius 10-24 m, 10-18 gates, one lap), 10 counter-clockwise and 10 clockwise, with start
+    jitter. One fish.
+  conditions:
+    - {name: circles_ccw, task: "circle:{seed},direction=ccw", n_fish: 1, trials: 10, seed: 1010000, start_jitter: true}
+    - {name: circles_cw, task: "circle:{seed},direction=cw", n_fish: 1, trials: 10, seed: 1020000, start_jitter: true}
+
+# Beyond the paper: a school of five (three lanes, two fish in a row behind) on random tracks, fish-fish
+# contacts counted. Its track seeds are in no recipe and no other suite (tests/benchmark).
+school5:
+  description: >-
+    A school of 5 fish on seeded random tracks of 10 gates (a new track per trial, 6 trials, start
+    jitter): three lanes and a row of two behind, fish-fish contacts counted.
+  conditions:
+    - {name: random_school5, task: "random:{seed},n_gates=10", n_fish: 5, trials: 6, seed: 1030000, start_jitter: true}
 
 smoke:
   description: A short straight track with 2 fish (2 trials) and a short random track (tests, quick checks).

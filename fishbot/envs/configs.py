@@ -21,6 +21,7 @@ def _default_features() -> dict[str, PolicyFeature]:
             type=FeatureType.VISUAL, shape=(schema.FPV_HEIGHT, schema.FPV_WIDTH, 3)
         ),
         schema.ENV_KEY_STATE: PolicyFeature(type=FeatureType.STATE, shape=(len(schema.STATE_NAMES),)),
+        schema.ENV_KEY_ENV_STATE: PolicyFeature(type=FeatureType.ENV, shape=(len(schema.ENV_STATE_NAMES),)),
     }
 
 
@@ -29,6 +30,7 @@ def _default_features_map() -> dict[str, str]:
         schema.KEY_ACTION: schema.KEY_ACTION,
         schema.ENV_KEY_IMAGE: schema.KEY_IMAGE,
         schema.ENV_KEY_STATE: schema.KEY_STATE,
+        schema.ENV_KEY_ENV_STATE: schema.KEY_ENV_STATE,
         schema.ENV_KEY_GATE_POSE: schema.KEY_GATE_POSE,
     }
 
@@ -41,7 +43,9 @@ class FishbotEnv(EnvConfig):
     With ``n_fish > 1`` :meth:`create_envs` returns one shared-simulation school whose ``num_envs`` is
     the number of fish (``--eval.batch_size`` is ignored then); set ``--eval.n_episodes`` to a
     multiple of ``n_fish``. ``avg_sum_reward`` in ``eval_info.json`` is the fraction of gates passed
-    and ``pc_success`` the share of fish that passed all of them.
+    and ``pc_success`` the share of fish that passed all of them. Every fish observes
+    ``observation.environment_state`` (``FeatureType.ENV``: its lane slot and its nearest neighbour's
+    range and bearing, the env's default neighbour sensor) beside its image and state.
     """
 
     task: str | None = DEFAULT_TRACK

@@ -51,10 +51,14 @@ class FishGatesEnv(gym.Env):
 
     ## Observation space
     ``Dict`` with ``pixels: {fpv: uint8 (H, W, 3)}`` (when ``observe_fpv``), ``agent_pos: float32 (8,)``
-    = ``[u, v, w, p, q, r, roll, pitch]`` and, when ``observe_gate_pose``, ``gate_pose: float32 (4,)`` =
-    ``[r, θ, ψ, φ_rel]`` of the next gate in the body frame (Bonatti's convention, see
+    = ``[u, v, w, p, q, r, roll, pitch]``, when ``observe_school`` (default) ``environment_state:
+    float32 (3,)`` in ``Box(-1, 1)`` = ``[lane, nb_range, nb_bearing]`` (what a fish knows of its school:
+    its lane slot, + left, over the lane spacing, and its nearest neighbour's noisy range over the
+    sensing range and bearing in its heading frame over π; a lone fish reads ``[0, 1, 0]``; see
+    :func:`fishbot.envs.neighbours.school_awareness`) and, when ``observe_gate_pose``, ``gate_pose:
+    float32 (4,)`` = ``[r, θ, ψ, φ_rel]`` of the next gate in the body frame (Bonatti's convention, see
     :func:`fishbot.geometry.gate_pose_label`). LeRobot maps them to ``observation.images.fpv``,
-    ``observation.state`` and ``observation.gate_pose``.
+    ``observation.state``, ``observation.environment_state`` and ``observation.gate_pose``.
 
     ## Rewards
     ``reward = reward_gate + reward_collision`` with ``reward_gate = 1 / n_gates`` per gate passed
@@ -91,6 +95,11 @@ class FishGatesEnv(gym.Env):
     * ``fpv_width``, ``fpv_height``: FPV resolution (default 64 × 64).
     * ``observe_fpv``: include the image (default True; False is a fast state-only env).
     * ``observe_gate_pose``: include the privileged gate-pose label (default False).
+    * ``observe_school``: include ``environment_state``, the lane slot and the nearest neighbour's
+      range and bearing (default True).
+    * ``neighbour_sensor``: the range-and-bearing sensor, a
+      :class:`~fishbot.envs.neighbours.NeighbourSensor` (default: 3 m range, 0.05 m and 0.05 rad noise;
+      the noise is seeded by ``reset(seed=...)`` on a stream of its own).
     * ``randomize``: draw water colour, fog density, light, gate colour and start pose at each reset
       (default False).
     * ``randomization``: the ranges drawn from, a :class:`~fishbot.envs.randomization.Randomization`
@@ -107,7 +116,8 @@ class FishGatesEnv(gym.Env):
     * ``n_fish``: must be 1; :class:`FishSchoolVectorEnv` (``gym.make_vec``) swims more.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. ``environment_state`` (``observe_school``, on by default) was added later
+      without changing any other observation, reward, info or random draw for a seed.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012  (gymnasium's contract)
@@ -146,9 +156,10 @@ class FishGatesEnv(gym.Env):
         """Start an episode; ``seed`` makes it reproducible (gymnasium semantics)."""
         super().reset(seed=seed)
         s = self.school
-        # All randomness comes from the env's np_random (seeded by gymnasium's reset).
+        # All randomness comes from the env's np_random (seeded by gymnasium's reset); the neighbour
+        # sensor's noise has its own stream, seeded from the same seed.
         s.rng = self.np_random
-        s.reset()
+        s.reset(sensor_seed=seed)
         info = s.info(fish=0)
         if s.randomize:
             info["randomization"] = s.randomization_values
@@ -266,7 +277,7 @@ class FishSchoolVectorEnv(VectorEnv):
             self._np_random, _ = gym.utils.seeding.np_random(seed)
         s = self.school
         s.rng = self._np_random
-        s.reset()
+        s.reset(sensor_seed=seed)
         info = self._info()
         if s.randomize:
             info["randomization"] = s.randomization_values

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from fishbot import schema
+from fishbot.envs.neighbours import NOISE_STREAM, NeighbourSensor, lane_slots, school_awareness
 from fishbot.envs.randomization import Randomization, RandomizationDraw
 from fishbot.envs.task import GateTask, GateTracker, TaskParams, default_episode_steps
 from fishbot.geometry import gate_pose_label
@@ -26,7 +27,7 @@ from fishbot.sim.motion import MOTION_MODES, make_motion
 from fishbot.sim.physics import FishPhysics
 from fishbot.tracks import DEFAULT_TRACK, GateSize, TrackSpec, build_track, get_track_spec, with_gate_size
 
-__all__ = ["MOTION_MODES", "FishSchool", "Randomization", "SchoolConfig"]
+__all__ = ["MOTION_MODES", "FishSchool", "NeighbourSensor", "Randomization", "SchoolConfig"]
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,11 @@ class SchoolConfig:
     """The observation includes the FPV image (False: a fast state-only env)."""
     observe_gate_pose: bool = False
     """The observation includes the privileged gate-pose label."""
+    observe_school: bool = True
+    """The observation includes ``environment_state``: the fish's lane slot and the range and bearing
+    of its nearest neighbour (``neighbour_sensor``)."""
+    neighbour_sensor: NeighbourSensor | None = None
+    """The neighbour sensor's range and noise (default :class:`NeighbourSensor`)."""
     randomize: bool = False
     """Draw ``randomization`` (water, fog, light, gate colour, start pose) at every reset."""
     randomization: Randomization | None = None
@@ -103,6 +109,7 @@ class FishSchool:
         gate_width, gate_height = config.gate_width, config.gate_height
         control_dt, substeps, max_episode_steps = config.control_dt, config.substeps, config.max_episode_steps
         observe_fpv, observe_gate_pose = config.observe_fpv, config.observe_gate_pose
+        observe_school, neighbour_sensor = config.observe_school, config.neighbour_sensor
         randomize, randomization = config.randomize, config.randomization
         task_params, scene = config.task_params, config.scene
         fpv_width, fpv_height = config.fpv_width, config.fpv_height
@@ -126,6 +133,10 @@ class FishSchool:
             raise ValueError(f"control_dt must be in (0, 1] s, got {control_dt!r}")
         if not isinstance(substeps, int) or substeps < 1:
             raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+        if neighbour_sensor is not None and not isinstance(neighbour_sensor, NeighbourSensor):
+            raise TypeError(
+                f"neighbour_sensor must be a NeighbourSensor or None, got {type(neighbour_sensor).__name__}"
+            )
         limit = max_episode_steps
         if limit is not None and not (isinstance(limit, int) and limit >= 1):
             raise ValueError(f"max_episode_steps must be an integer >= 1 or None, got {max_episode_steps!r}")
@@ -134,6 +145,8 @@ class FishSchool:
         self.motion_mode = motion_mode
         self.observe_fpv = observe_fpv
         self.observe_gate_pose = observe_gate_pose
+        self.observe_school = observe_school
+        self.neighbour_sensor = neighbour_sensor or NeighbourSensor()
         self.randomize = randomize
         self.randomization = randomization or Randomization()
         self.control_dt = control_dt
@@ -147,6 +160,7 @@ class FishSchool:
             }
         )
         self.lanes = sc.lane_offsets(self.n_fish, spec.gate)
+        self.lane_slots = lane_slots(self.lanes, sc.lane_spacing(self.n_fish, spec.gate))
         self.default_start = sc.fish_start_poses(self.track, self.n_fish)
         cfg = self.scene_config
         self.physics = FishPhysics(
@@ -165,14 +179,26 @@ class FishSchool:
             max_episode_steps or default_episode_steps(self.track, control_dt),
         )
         self.rng = np.random.default_rng()
+        self.sensor_rng = np.random.default_rng()  # the sensor noise's own stream: no other draw moves
+        self._environment_state: np.ndarray | None = None
         self.randomization_values: dict[str, list[float] | float] = {}
         self._last_fpv: list[np.ndarray | None] = [None] * self.n_fish
 
     # --- episode ----------------------------------------------------------------------------------
-    def reset(self, seed: int | None = None) -> None:
-        """Start a new episode; ``seed`` re-seeds the school's generator (all fish share it)."""
+    def reset(self, seed: int | None = None, *, sensor_seed: int | None = None) -> None:
+        """Start a new episode.
+
+        Args:
+            seed: re-seeds the school's generator (all fish share it); None keeps it going.
+            sensor_seed: re-seeds the neighbour sensor's noise as ``[sensor_seed, NOISE_STREAM]``
+                (default: ``seed``; the wrappers pass their reset seed here, as their ``np_random``
+                is the school's generator); None for both keeps it going.
+        """
         if seed is not None:
             self.rng = np.random.default_rng(seed)
+        sensor_seed = seed if sensor_seed is None else sensor_seed
+        if sensor_seed is not None:
+            self.sensor_rng = np.random.default_rng([sensor_seed, NOISE_STREAM])
         self.task.reset()
         self._last_fpv = [None] * self.n_fish
         start = self.default_start.copy()
@@ -189,6 +215,7 @@ class FishSchool:
             self.randomization_values = values
         self.physics.reset(start)
         self.motion.reset(self.physics)
+        self._sense()
 
     def step(self, command: np.ndarray) -> dict[str, np.ndarray]:
         """Advance one control step.
@@ -212,7 +239,18 @@ class FishSchool:
         if out["newly_done"].any():
             # Finished fish stay where they are as ghosts: no contacts, so they never block the others.
             self.physics.set_fish_contacts(out["newly_done"], enabled=False)
+        self._sense()
         return out
+
+    def _sense(self) -> None:
+        """Read the neighbour sensor from the poses just reached (once per reset and step)."""
+        if not self.observe_school:
+            return
+        if self.n_fish == 1 and self._environment_state is not None:
+            return  # a fish alone hears nobody and draws no noise: its reading never changes
+        self._environment_state = school_awareness(
+            self.motion.poses, self.lane_slots, ~self.task.done, self.neighbour_sensor, self.sensor_rng
+        )
 
     # --- the task's state, read through the school ------------------------------------------------
     @property
@@ -275,6 +313,19 @@ class FishSchool:
             self.track.gate_pos[g],
             self.track.gate_yaw[g],
         )
+
+    def environment_state(self) -> np.ndarray:
+        """``observation.environment_state`` (N, 3): [lane, nb_range, nb_bearing] (schema.ENV_STATE_NAMES).
+
+        Read once after each reset and step (:func:`~fishbot.envs.neighbours.school_awareness`): a fish
+        whose episode has ended has left the school (a ghost without contacts) and is not heard.
+
+        Raises:
+            RuntimeError: the school does not observe it (``observe_school=False``) or was never reset.
+        """
+        if self._environment_state is None:
+            raise RuntimeError("environment_state needs observe_school=True and a reset() first")
+        return self._environment_state.copy()
 
     def fpv(self, i: int) -> np.ndarray:
         """FPV frame of fish ``i``; a finished fish keeps its last frame (nothing to see, no cost)."""

@@ -1,7 +1,8 @@
 """What both ``FishGates-v0`` wrappers share: one fish's spaces, the observation builder, the action check.
 
 Observation keys come from :mod:`fishbot.schema` (``ENV_KEY_PIXELS``/``ENV_CAMERA``,
-``ENV_KEY_STATE``, ``ENV_KEY_GATE_POSE``); LeRobot's ``features_map`` maps them to the dataset keys.
+``ENV_KEY_STATE``, ``ENV_KEY_ENV_STATE``, ``ENV_KEY_GATE_POSE``); LeRobot's ``features_map`` maps them
+to the dataset keys.
 """
 
 from __future__ import annotations
@@ -37,6 +38,10 @@ def single_spaces(school: FishSchool) -> tuple[spaces.Dict, spaces.Box]:
             {schema.ENV_CAMERA: spaces.Box(0, 255, (h, w, 3), dtype=np.uint8)}
         )
     obs[schema.ENV_KEY_STATE] = spaces.Box(-np.inf, np.inf, (len(schema.STATE_NAMES),), dtype=np.float32)
+    if school.observe_school:
+        obs[schema.ENV_KEY_ENV_STATE] = spaces.Box(
+            -1.0, 1.0, (len(schema.ENV_STATE_NAMES),), dtype=np.float32
+        )
     if school.observe_gate_pose:
         obs[schema.ENV_KEY_GATE_POSE] = spaces.Box(
             -np.inf, np.inf, (len(schema.GATE_POSE_NAMES),), dtype=np.float32
@@ -53,7 +58,8 @@ def build_observation(school: FishSchool, fish: int | None = None) -> dict:
 
     Returns:
         ``{pixels: {fpv: uint8 (…, H, W, 3)}}`` when the school observes FPV, ``agent_pos``
-        float32 (…, 8) and, when it observes the gate pose, ``gate_pose`` float32 (…, 4).
+        float32 (…, 8), when it observes its school ``environment_state`` float32 (…, 3) and, when it
+        observes the gate pose, ``gate_pose`` float32 (…, 4).
     """
     obs: dict = {}
     if school.observe_fpv:
@@ -61,6 +67,9 @@ def build_observation(school: FishSchool, fish: int | None = None) -> dict:
         obs[schema.ENV_KEY_PIXELS] = {schema.ENV_CAMERA: img}
     state = school.fish_state()
     obs[schema.ENV_KEY_STATE] = state if fish is None else state[fish]
+    if school.observe_school:
+        env_state = school.environment_state()
+        obs[schema.ENV_KEY_ENV_STATE] = env_state if fish is None else env_state[fish]
     if school.observe_gate_pose:
         gate = school.gate_pose()
         obs[schema.ENV_KEY_GATE_POSE] = gate if fish is None else gate[fish]

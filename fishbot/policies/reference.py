@@ -10,6 +10,7 @@ so the values are deterministic on a given torch build.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import torch
 from lerobot.configs import FeatureType, PolicyFeature
@@ -88,13 +89,17 @@ def reference_outputs(policy_type: str, seed: int = 0) -> dict[str, torch.Tensor
     return out
 
 
-def save_toy_checkpoint(path: str | Path, policy_type: str = "bc_img", seed: int = 0) -> Path:
+def save_toy_checkpoint(
+    path: str | Path, policy_type: str = "bc_img", seed: int = 0, **config_kwargs: Any
+) -> Path:
     """Save an untrained checkpoint folder with its processors, laid out as ``lerobot-train`` saves one.
 
     Args:
         path: the ``pretrained_model`` folder to write.
         policy_type: a learned policy type (trained on unlabelled 64×64 frames).
         seed: torch seed of the weights.
+        **config_kwargs: config fields (e.g. ``state_inputs``, ``history_steps``); a head branch for
+            ``state_inputs`` gets random weights, so that the inputs move the actions.
 
     Returns:
         The folder.
@@ -102,7 +107,9 @@ def save_toy_checkpoint(path: str | Path, policy_type: str = "bc_img", seed: int
     from lerobot.policies import make_pre_post_processors
 
     torch.manual_seed(seed)
-    policy = build_policy(policy_type, labels=False)
+    policy = build_policy(policy_type, labels=False, **config_kwargs)
+    if getattr(policy, "state_proj", None) is not None:
+        torch.nn.init.normal_(policy.state_proj.weight, std=0.5)
     stats = {schema.KEY_ACTION: {"min": schema.ACTION_LOW.tolist(), "max": schema.ACTION_HIGH.tolist()}}
     tensors = {k: {s: torch.tensor(v) for s, v in d.items()} for k, d in stats.items()}
     preprocessor, postprocessor = make_pre_post_processors(policy.config, dataset_stats=tensors)

@@ -43,6 +43,19 @@ def card_kwargs(root: Path) -> dict:
         for k, v in info["features"].items()
         if k in schema.dataset_features()
     )
+    school = ""
+    if schema.KEY_ENV_STATE in info["features"]:
+        sensor = episodes[0].get("neighbour_sensor") if episodes else None
+        heard = (
+            f" (range {sensor['range']} m, noise {sensor['range_noise']} m and {sensor['bearing_noise']} rad)"
+            if isinstance(sensor, dict)
+            else ""
+        )
+        school = f"""
+
+`observation.environment_state` [lane, nb_range, nb_bearing] is what a fish knows of its school: its
+lane slot in the formation (+ left, -1 to 1), and its nearest neighbour's range over the sensing range
+(1: none within it) and bearing in its heading frame over π, from an acoustic sensor{heard}."""
     status = "Complete." if fb["complete"] else "**Incomplete** (recording interrupted)."
     description = f"""Privileged-expert rollouts of robotic fish swimming through gate frames, recorded with
 fishbot in MuJoCo ({recipe["motion_mode"]} motion mode, {recipe["n_fish"]} fish per
@@ -67,10 +80,10 @@ scene, every fish its own episode). {status}
 `observation.gate_pose` is the training-only label [r, θ, ψ, φ_rel] of the next gate (Bonatti et al.
 2020's convention, fish body frame); where `observation.gate_pose_valid` is 0 the frame is unlabelled
 and the label holds zeros (its stats cover labelled frames only). `action` is the expert's clean
-command; the executed one carried DART noise (std {recipe["dart_noise"]}).
+command; the executed one carried DART noise (std {recipe["dart_noise"]}).{school}
 
 **Reproducing:** `meta/fishbot.json` holds the recipe and, per episode, the track spec, reset seed,
-noise seed, fish index, drawn randomisation values, label flag and expert version;
+noise seed, fish index, drawn randomisation values, label flag, neighbour sensor and expert version;
 `fishbot-record` with that recipe rebuilds the dataset exactly.
 
 ```json

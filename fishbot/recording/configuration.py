@@ -11,8 +11,10 @@ from pathlib import Path
 
 from fishbot.checks import parse_shard
 from fishbot.envs.school import MOTION_MODES, Randomization
-from fishbot.tracks import TRACKS, random_track_spec
+from fishbot.tracks import TRACK_DIRECTIONS, TRACKS, random_track_spec
 
+PLAN_DIRECTIONS = (*TRACK_DIRECTIONS, "both")
+"""A recipe's direction of its random tracks or circles: one of the tracks' own, or alternating."""
 # The generator's signature is the one home of the random-track defaults.
 _RANDOM_TRACK_DEFAULTS = {k: p.default for k, p in inspect.signature(random_track_spec).parameters.items()}
 
@@ -33,6 +35,24 @@ class RandomTracksConfig:
     """Half-range of the gates' z noise (m)."""
     yaw_noise: float = _RANDOM_TRACK_DEFAULTS["yaw_noise"]
     """Half-range of the gates' yaw noise (rad)."""
+    direction: str = "ccw"
+    """``ccw`` (the tracks as drawn), ``cw`` (their mirror images) or ``both`` (the scenes alternate,
+    the first as drawn)."""
+
+
+@dataclass
+class RandomCirclesConfig:
+    """Seeded circles started from their centre (``fishbot.tracks.circle_track_spec``).
+
+    Each scene's seed draws its radius (10-24 m) and gate count (10-18).
+    """
+
+    scenes: int = 0
+    """How many scenes (one circle each) to record."""
+    laps: int = 1
+    """Laps of each circle."""
+    direction: str = "both"
+    """``ccw``, ``cw`` or ``both`` (the scenes alternate, the first counter-clockwise)."""
 
 
 @dataclass
@@ -71,6 +91,8 @@ class RecordConfig:
     """Scenes recorded on each named track."""
     random_tracks: RandomTracksConfig = field(default_factory=RandomTracksConfig)
     """Scenes on seeded random tracks."""
+    random_circles: RandomCirclesConfig = field(default_factory=RandomCirclesConfig)
+    """Scenes on seeded circles started from their centre."""
     n_fish: int = 1
     """Fish per scene (each one an episode)."""
     motion_mode: str = "kinematic"
@@ -137,13 +159,28 @@ class RecordConfig:
         unknown = [t for t in self.tracks if t not in TRACKS]
         if unknown:
             raise ValueError(f"unknown track(s) {unknown} in --tracks; choose from {sorted(TRACKS)}")
-        for name in ("scenes_per_track", "random_tracks.scenes"):
-            value = self.scenes_per_track if name == "scenes_per_track" else self.random_tracks.scenes
+        counts = {
+            "scenes_per_track": self.scenes_per_track,
+            "random_tracks.scenes": self.random_tracks.scenes,
+            "random_circles.scenes": self.random_circles.scenes,
+        }
+        for name, value in counts.items():
             if not isinstance(value, int) or value < 0:
                 raise ValueError(f"--{name} must be an integer >= 0, got {value!r}")
+        for name, direction in (
+            ("random_tracks.direction", self.random_tracks.direction),
+            ("random_circles.direction", self.random_circles.direction),
+        ):
+            if direction not in PLAN_DIRECTIONS:
+                raise ValueError(f"--{name} must be one of {', '.join(PLAN_DIRECTIONS)}, got {direction!r}")
+        if not isinstance(self.random_circles.laps, int) or self.random_circles.laps < 1:
+            raise ValueError(
+                f"--random_circles.laps must be an integer >= 1, got {self.random_circles.laps!r}"
+            )
         if self.n_scenes() == 0:
             raise ValueError(
-                "nothing to record: give --tracks with --scenes_per_track >= 1 or --random_tracks.scenes >= 1"
+                "nothing to record: give --tracks with --scenes_per_track >= 1, --random_tracks.scenes >= 1 "
+                "or --random_circles.scenes >= 1"
             )
         if not isinstance(self.n_fish, int) or self.n_fish < 1:
             raise ValueError(f"--n_fish must be an integer >= 1, got {self.n_fish!r}")
@@ -221,4 +258,6 @@ class RecordConfig:
 
     def n_scenes(self) -> int:
         """Total scenes in the plan."""
-        return len(self.tracks) * self.scenes_per_track + self.random_tracks.scenes
+        return (
+            len(self.tracks) * self.scenes_per_track + self.random_tracks.scenes + self.random_circles.scenes
+        )

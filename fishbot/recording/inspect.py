@@ -75,6 +75,9 @@ def _frame_panel(item: dict, fovy_deg: float) -> np.ndarray:
         ),
         f"u {a[0]:+.2f} v {a[1]:+.2f} w {a[2]:+.2f} r {a[3]:+.2f}",
     ]
+    if schema.KEY_ENV_STATE in item:  # recordings made before it was recorded lack it
+        lane, nb_range, nb_bearing = np.asarray(item[schema.KEY_ENV_STATE], dtype=np.float64).tolist()
+        lines.append(f"lane {lane:+.1f} nb {nb_range:.2f} at {nb_bearing:+.2f}")
     return annotate(_to_uint8_hwc(item[schema.KEY_IMAGE]), label if labelled else None, lines, fovy_deg)
 
 

@@ -38,6 +38,7 @@ from fishbot.recording.resume import (
     plan_hashes,
     read_json,
     recipe_identity,
+    refuse_older_part,
     remove_parts,
     root_lock,
     shard_dir,
@@ -96,10 +97,15 @@ def _stage(
     from fishbot.recording.card import write_card
 
     parts = tmp.parent
+    roots = [parts / s.name for s in scenes] if sources is None else sources
+    for root in roots:  # LeRobot's own refusal of unequal features names neither part nor fix
+        refuse_older_part(
+            root, f"the part {root} was", "move it away and record its scene again (--resume=true)"
+        )
     aggregate_datasets(
         repo_ids=[config.repo_id] * len(scenes),
         aggr_repo_id=config.repo_id,
-        roots=[parts / s.name for s in scenes] if sources is None else sources,
+        roots=roots,
         aggr_root=tmp,
         # LeRobot appends each part to one growing parquet file by reading it back and rewriting it;
         # with PNG frames in the table that re-encodes every earlier frame per part (quadratic).
@@ -116,6 +122,7 @@ def _stage(
                     "episode_index": len(episodes),
                     **{k: meta[k] for k in ("scene", "track", "seed", "expert_seed", "labelled", "task")},
                     **{k: meta[k] for k in ("motion_mode", "n_fish", "randomization", "dart_noise")},
+                    "neighbour_sensor": meta["neighbour_sensor"],
                     **{k: meta[k] for k in ("expert_version", "fishbot_version")},
                     **fish,
                 }

@@ -7,7 +7,15 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from fishbot.recording.configuration import RecordConfig
-from fishbot.tracks import TRACKS, GateSize, TrackSpec, random_track_spec, with_gate_size
+from fishbot.tracks import (
+    TRACK_DIRECTIONS,
+    TRACKS,
+    GateSize,
+    TrackSpec,
+    circle_track_spec,
+    random_track_spec,
+    with_gate_size,
+)
 
 
 @dataclass(frozen=True)
@@ -31,18 +39,31 @@ class Scene:
         return f"scene-{self.index:05d}"
 
 
+def scene_direction(direction: str, i: int) -> str:
+    """The direction of the ``i``-th random scene under a recipe's ``direction`` (``both`` alternates)."""
+    if direction == "both":
+        return TRACK_DIRECTIONS[i % 2]
+    return direction
+
+
 def make_plan(config: RecordConfig) -> list[Scene]:
     """All scenes of ``config``, in order; the same config always gives the same plan."""
     rng = np.random.default_rng(config.seed)
     dr = config.randomization
     specs: list[TrackSpec] = [TRACKS[name] for name in config.tracks for _ in range(config.scenes_per_track)]
     rt = config.random_tracks
-    for _ in range(rt.scenes):
+    for i in range(rt.scenes):
+        kwargs = {k: v for k, v in asdict(rt).items() if k not in ("scenes", "direction")}
         specs.append(
             random_track_spec(
-                seed=int(rng.integers(2**31)),
-                **{k: v for k, v in asdict(rt).items() if k != "scenes"},
+                seed=int(rng.integers(2**31)), direction=scene_direction(rt.direction, i), **kwargs
             )
+        )
+    rc = config.random_circles
+    for i in range(rc.scenes):  # no draw without circles: older plans stay as they were
+        seed, direction = int(rng.integers(2**31)), scene_direction(rc.direction, i)
+        specs.append(
+            circle_track_spec(seed, laps=rc.laps, direction=direction, name=f"circle_{seed}_{direction}")
         )
     scenes = []
     for index, spec in enumerate(specs):

@@ -9,7 +9,7 @@ Layout on disk, for ``root = outputs/datasets/fishbot/x``:
   (:mod:`~fishbot.recording.scene`).
 * ``<root>/`` … the merged dataset (LeRobot's ``aggregate_datasets`` over the parts, in plan order),
   with ``meta/fishbot.json`` (the recipe and, per episode, its track spec, seeds, fish index,
-  randomisation values, label flag and expert version) and a dataset card ``README.md``
+  randomisation values, label flag, neighbour sensor and expert version) and a dataset card ``README.md``
   (:mod:`~fishbot.recording.merge`).
 
 Workers (``--workers``, default 2: both cores) each record whole scenes and die with the recorder

@@ -22,6 +22,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from fishbot import schema
 from fishbot.recording import FISHBOT_META
 from fishbot.recording.configuration import RecordConfig
 from fishbot.recording.plan import Scene
@@ -334,7 +335,9 @@ def finished_scenes(parts: Path, scenes: list[Scene], where: str, rerun: str) ->
     records a part that is not there).
 
     Raises:
-        ValueError: a finished part is damaged (:func:`part_damage`): one sentence naming it and the fix.
+        ValueError: a finished part is damaged (:func:`part_damage`) or was recorded by an older fishbot
+            without a feature the recorder writes now (:func:`missing_features`): one sentence naming it
+            and the fix.
     """
     metas: dict[int, dict] = {}
     for scene in scenes:
@@ -345,8 +348,38 @@ def finished_scenes(parts: Path, scenes: list[Scene], where: str, rerun: str) ->
         damage = part_damage(part, meta)
         if damage is not None:
             raise ValueError(f"{where} has a damaged {scene.name} ({damage}); move {part} away, then {rerun}")
+        refuse_older_part(part, f"{where} has {scene.name}", f"move {part} away, then {rerun}")
         metas[scene.index] = meta
     return metas
+
+
+def missing_features(part: Path) -> list[str]:
+    """The features of :func:`fishbot.schema.dataset_features` that the dataset at ``part`` lacks.
+
+    A part recorded before a feature was added (``observation.environment_state``) lacks it; LeRobot
+    merges only datasets with the same features.
+    """
+    info = json.loads((part / "meta" / "info.json").read_text())
+    return [k for k in schema.dataset_features() if k not in info["features"]]
+
+
+def refuse_older_part(part: Path, what: str, fix: str) -> None:
+    """Refuse ``part`` if it lacks a feature the recorder writes now (:func:`missing_features`).
+
+    Args:
+        part: a finished part.
+        what: names the part in the refusal (``<where> has scene-00003``).
+        fix: how to record it again (``move <part> away, then ...``).
+
+    Raises:
+        ValueError: it lacks one (one sentence: which, and that the older part must be re-recorded).
+    """
+    missing = missing_features(part)
+    if missing:
+        raise ValueError(
+            f"{what} recorded by an older fishbot, without {', '.join(missing)}; parts with and without "
+            f"it cannot be merged, so re-record the older one: {fix}"
+        )
 
 
 class _DamageError(Exception):

@@ -87,7 +87,7 @@ def make_actor(config: RecordConfig, scene: Scene, env: FishSchoolVectorEnv) -> 
 
 
 def scene_config(config: RecordConfig, scene: Scene) -> SchoolConfig:
-    """The env options of one scene of a recording (the expert's label is always observed)."""
+    """The env options of one scene of a recording (the expert's label and the school are always observed)."""
     return SchoolConfig(
         n_fish=config.n_fish,
         task=scene.track,
@@ -95,6 +95,7 @@ def scene_config(config: RecordConfig, scene: Scene) -> SchoolConfig:
         fpv_width=config.fpv_width,
         fpv_height=config.fpv_height,
         observe_gate_pose=True,
+        observe_school=True,
         randomize=config.randomization.enable,
         randomization=config.randomization.ranges,
         max_episode_steps=config.max_steps,
@@ -118,7 +119,7 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
         # A frame pairs the observation the expert acted on with its clean command (the label).
         obs = step.obs
         images, state = obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA], obs[schema.ENV_KEY_STATE]
-        gate_pose = obs[schema.ENV_KEY_GATE_POSE]
+        gate_pose, env_state = obs[schema.ENV_KEY_GATE_POSE], obs[schema.ENV_KEY_ENV_STATE]
         ended = step.terminated | step.truncated
         label = step.command.label
         assert label is not None  # an ExpertActor always labels
@@ -127,6 +128,7 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
                 {
                     schema.KEY_IMAGE: images[i],
                     schema.KEY_STATE: state[i],
+                    schema.KEY_ENV_STATE: env_state[i],
                     schema.KEY_GATE_POSE: gate_pose[i] if scene.labelled else no_label,
                     schema.KEY_GATE_POSE_VALID: valid,
                     schema.KEY_ACTION: label[i],
@@ -165,6 +167,7 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
         "fps": env.metadata["render_fps"],
         "randomization": jsonable(randomization),
         "dart_noise": list(config.dart_noise),
+        "neighbour_sensor": jsonable(env.school.neighbour_sensor),
         "expert_version": EXPERT_VERSION,
         "fishbot_version": __version__,
         "fish": fish,

@@ -103,10 +103,19 @@ def _f(*v: float) -> str:
     return " ".join(f"{x:.6g}" for x in v)
 
 
+def lane_spacing(n_fish: int, gate: GateSize) -> float:
+    """Lateral distance between neighbouring lanes inside the opening (m); 0 for a fish alone."""
+    return min(0.45, gate.width * 0.28) if min(n_fish, 3) > 1 else 0.0
+
+
 def lane_offsets(n_fish: int, gate: GateSize) -> np.ndarray:
-    """Lateral lane of each fish inside the opening (m): up to three lanes, then rows behind."""
+    """Lateral lane of each fish inside the opening (m, + left): up to three lanes, then rows behind.
+
+    Lane ``i % 3`` of :func:`lane_spacing` apart, centred on the opening: fish 3 and 4 (in the rows
+    behind) share the lanes of fish 0 and 1.
+    """
     lanes = min(n_fish, 3)
-    spacing = min(0.45, gate.width * 0.28) if lanes > 1 else 0.0
+    spacing = lane_spacing(n_fish, gate)
     return np.array([((i % lanes) - (lanes - 1) / 2) * spacing for i in range(n_fish)])
 
 

@@ -24,10 +24,14 @@ if TYPE_CHECKING:
 from fishbot.zoo.registry import REFERENCE_FRAMES_FILE, ZooEntry, ZooError, check_files
 
 SMOKE_TASK = "short"
+"""The smoke flight's track: a short straight of 3 gates, one fish."""
 REFERENCE_STATE = (1.0, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0)
 """``observation.state`` beside each reference frame, for checkpoints whose head reads the fish's motion
 (``state_inputs``): cruising at 1 m/s, turning left at 0.2 rad/s on even frames and right on odd ones."""
-"""The smoke flight's track: a short straight of 3 gates, one fish."""
+REFERENCE_ENV_STATE = (1.0, 0.5, 0.25)
+"""``observation.environment_state`` beside each reference frame, for checkpoints whose head reads the
+school (``state_inputs`` with ``lane``): the left lane, a neighbour at half the sensing range 45° to the
+left on even frames; the right lane, the neighbour to the right on odd ones."""
 
 
 def load_reference_frames(zoo_dir: Path) -> np.ndarray:
@@ -93,6 +97,12 @@ def reference_actions(actor: PolicyActor, frames: np.ndarray) -> np.ndarray:
         state = torch.tensor(REFERENCE_STATE).repeat(len(frames), 1)
         state[1::2, schema.STATE_NAMES.index("r")] *= -1
         observation[schema.KEY_STATE] = state
+    if schema.KEY_ENV_STATE in actor.policy.config.input_features:
+        env_state = torch.tensor(REFERENCE_ENV_STATE).repeat(len(frames), 1)
+        env_state[
+            1::2, [schema.ENV_STATE_NAMES.index("lane"), schema.ENV_STATE_NAMES.index("nb_bearing")]
+        ] *= -1
+        observation[schema.KEY_ENV_STATE] = env_state
     batch = actor.preprocessor(observation)
     with torch.inference_mode():
         action = actor.policy.select_action(batch)

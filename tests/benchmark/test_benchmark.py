@@ -37,7 +37,8 @@ def toy_checkpoint(tmp_path_factory):
 
 
 def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
-    assert {"paper", "single", "heldout", "sharp", "val", "test", "smoke"} <= set(suites())
+    names = {"paper", "single", "heldout", "sharp", "val", "test", "circles", "school5", "smoke"}
+    assert names <= set(suites())
     paper = get_suite("paper")
     assert paper.conditions[0].task == "noisy_s_curve" and paper.conditions[0].n_fish == 3
     assert sum(c.n_fish * c.trials for c in paper.conditions) * 15 == 450  # Table 1's traversals
@@ -76,6 +77,33 @@ def test_every_suite_reads_and_heldout_tracks_are_in_no_recipe():
     assert len(test_seeds) == sum(c.trials for c in test.conditions)
     assert not test_seeds & (heldout | sharp_seeds | val_seeds)
     assert not {("random", seed) for seed in test_seeds} & recorded
+    # The circles suite: seeded circles both ways round, on seeds no recipe records (as any track's
+    # seed) and no other suite's trial uses.
+    circles = get_suite("circles")
+    specs = {c.name: [c.track_spec(k) for k in range(c.trials)] for c in circles.conditions}
+    assert {name: {(s.kind, s.direction) for s in v} for name, v in specs.items()} == {
+        "circles_ccw": {("circle", "ccw")},
+        "circles_cw": {("circle", "cw")},
+    }
+    assert all(c.n_fish == 1 and c.trials == 10 and c.start_jitter for c in circles.conditions)
+    circle_seeds = {s.seed for v in specs.values() for s in v}
+    assert len(circle_seeds) == circles.n_trials == 20
+    assert not circle_seeds & {seed for _, seed in recorded}
+    others = {
+        seed
+        for name, suite in suites().items()
+        if name != "circles"
+        for c in suite.conditions
+        for k in range(c.trials)
+        for seed in (c.trial_seed(k), c.track_spec(k).seed)
+    }
+    assert not circle_seeds & others
+    # The school of five: random tracks on seeds no recipe records and no other suite uses.
+    school5 = get_suite("school5")
+    assert [c.n_fish for c in school5.conditions] == [5]
+    five = {c.track_spec(k).seed for c in school5.conditions for k in range(c.trials)}
+    assert len(five) == school5.n_trials and not {("random", seed) for seed in five} & recorded
+    assert not five & (heldout | sharp_seeds | val_seeds | test_seeds | circle_seeds)
 
 
 def test_unknown_suite_names_the_valid_ones():

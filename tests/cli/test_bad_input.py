@@ -67,6 +67,26 @@ def damaged_shards(root: Path, shards: Path) -> None:
         path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
 
 
+def older_shards(root: Path, shards: Path) -> None:
+    """``shards_older/``: a copy of ``toy_shards`` whose scene-00001 is as fishbot recorded it before
+    ``observation.environment_state`` (no column, stats or feature entry; no sensor in its scene.json)."""
+    import pandas as pd
+
+    key = "observation.environment_state"
+    for shard in ("ds.shard-0-of-2", "ds.shard-1-of-2"):
+        shutil.copytree(shards / shard, root / "shards_older" / shard)
+    part = root / "shards_older" / "ds.shard-1-of-2" / "scene-00001"
+    for path in sorted(part.glob("data/*/*.parquet")) + sorted(part.glob("meta/episodes/*/*.parquet")):
+        df = pd.read_parquet(path)
+        df.drop(columns=[c for c in df.columns if c == key or c.startswith(f"stats/{key}/")]).to_parquet(
+            path, index=False
+        )
+    for rel, entry in (("meta/info.json", "features"), ("meta/stats.json", None), ("scene.json", None)):
+        data = json.loads((part / rel).read_text())
+        del (data[entry] if entry else data)[key if rel != "scene.json" else "neighbour_sensor"]
+        (part / rel).write_text(json.dumps(data, indent=4))
+
+
 def bad_reports(root: Path, ckpt: Path) -> None:
     """``report_zoo``: one entry (the toy checkpoint) whose report ``report/results.json`` is broken
     another way under each ``reports_<how>`` folder (``fishbot-zoo update --repo=reports_<how>``)."""
@@ -163,6 +183,7 @@ def scratch(tmp_path, toy_ckpt, toy_shards, monkeypatch) -> Path:
     (fake_ds / "meta" / "info.json").write_text("{}")
     bad_reports(tmp_path, toy_ckpt)
     damaged_shards(tmp_path, toy_shards)
+    older_shards(tmp_path, toy_shards)
     train_runs(tmp_path)
     monkeypatch.chdir(tmp_path)
     return tmp_path
@@ -220,6 +241,12 @@ ROWS = [
         "fishbot-record",
         [*SHARDED, "--root=shards_cut_data/ds", "--merge=true"],
         "has a damaged scene-00001 (data/chunk-000/file-000.parquet cannot be read",
+    ),
+    (
+        "fishbot-record",
+        [*SHARDED, "--root=shards_older/ds", "--merge=true"],
+        "has scene-00001 recorded by an older fishbot, without observation.environment_state; parts with "
+        "and without it cannot be merged, so re-record the older one: move ",
     ),
     (
         "fishbot-record",

@@ -14,6 +14,7 @@ import pytest
 import fishbot.envs  # noqa: F401  (registers the gym id)
 from fishbot.envs.configs import FishbotEnv
 from fishbot.envs.fish_gates_v0 import FishGatesEnv, FishSchoolVectorEnv
+from fishbot.envs.neighbours import NeighbourSensor
 from fishbot.envs.randomization import Randomization
 from fishbot.envs.school import FishSchool, SchoolConfig
 from fishbot.envs.task import TaskParams
@@ -31,6 +32,8 @@ CUSTOM = SchoolConfig(
     fpv_height=24,
     observe_fpv=False,
     observe_gate_pose=True,
+    observe_school=False,
+    neighbour_sensor=NeighbourSensor(range=2.0),
     randomize=True,
     randomization=Randomization(),
     gate_width=1.5,

@@ -15,6 +15,8 @@ def test_features_match_dataset_keys():
     assert feats[schema.KEY_IMAGE].shape == (3, 48, 32) and feats[schema.KEY_IMAGE].type is FeatureType.VISUAL
     assert feats[schema.KEY_STATE].shape == (len(schema.STATE_NAMES),)
     assert feats[schema.KEY_ACTION].shape == (4,)
+    env_state = feats[schema.KEY_ENV_STATE]  # what the fish knows of its school
+    assert env_state.type is FeatureType.ENV and env_state.shape == (len(schema.ENV_STATE_NAMES),)
     assert schema.KEY_GATE_POSE not in feats  # privileged: only on request
     feats = env_to_policy_features(FishbotEnv(task="short", observe_gate_pose=True))
     assert feats[schema.KEY_GATE_POSE].shape == (4,)
@@ -30,6 +32,11 @@ def test_create_envs_single_and_school():
     assert isinstance(school, FishSchoolVectorEnv) and school.num_envs == 3
     obs, _ = school.reset(seed=0)
     assert obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA].shape == (3, 32, 32, 3)
+    # every feature the config declares is in the env's observation, with its shape
+    for key, feature in FishbotEnv(task="short", n_fish=3, fpv_width=32, fpv_height=32).features.items():
+        if key != schema.KEY_ACTION:
+            value = obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA] if key == schema.ENV_KEY_IMAGE else obs[key]
+            assert value.shape[1:] == feature.shape, key
     school.close()
 
 

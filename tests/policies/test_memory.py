@@ -4,6 +4,7 @@ checkpoint without the motion branch warm-starts from its own actions."""
 
 import pytest
 import torch
+from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.policies.factory import get_policy_class
 
 from fishbot import schema
@@ -124,3 +125,70 @@ def test_mirroring_flips_the_lateral_motion():
     back = (mirrored + 1) / 2 * (hi_t - lo_t) + lo_t
     expected = raw * torch.tensor([1, -1, 1, -1, 1, -1, -1, 1])  # sway, roll rate, yaw rate, roll
     torch.testing.assert_close(back, expected, rtol=0, atol=1e-6)
+
+
+SCHOOL = ("u", "v", "w", "r", "lane")
+
+
+def school_frames(n=6, seed=0):
+    g = torch.Generator().manual_seed(seed + 100)
+    env_state = torch.rand(n, len(schema.ENV_STATE_NAMES), generator=g) * 2 - 1
+    return {**frames(n, seed), schema.KEY_ENV_STATE: env_state}
+
+
+def test_the_lane_inference_reads_is_the_one_training_reads():
+    torch.manual_seed(0)
+    p = with_random_branch(build_policy("cmvae", state_inputs=SCHOOL)).eval()
+    assert p.config.input_features[schema.KEY_ENV_STATE].shape == (len(schema.ENV_STATE_NAMES),)
+    b = school_frames()
+    actions = p.select_action(b)
+    with torch.no_grad():
+        _, logs = p.forward({**b, schema.KEY_ACTION: actions})
+    assert logs["action_loss"] < 1e-10
+    other = {**b, schema.KEY_ENV_STATE: b[schema.KEY_ENV_STATE].clone()}
+    other[schema.KEY_ENV_STATE][:, schema.ENV_STATE_NAMES.index("nb_range")] += 0.5  # not an input
+    torch.testing.assert_close(p.select_action(other), actions, rtol=0, atol=0)
+    other[schema.KEY_ENV_STATE][:, schema.ENV_STATE_NAMES.index("lane")] *= -1
+    assert (p.select_action(other) - actions).abs().max() > 1e-3
+    # An input of the env state alone: the motion's slots stay empty, whatever observation.state holds.
+    lane_only = with_random_branch(build_policy("cmvae", state_inputs=("lane",))).eval()
+    moved = {**b, schema.KEY_STATE: -b[schema.KEY_STATE]}
+    torch.testing.assert_close(lane_only.select_action(moved), lane_only.select_action(b), rtol=0, atol=0)
+
+
+def test_a_checkpoint_without_the_school_input_fine_tunes_from_its_own_actions(tmp_path):
+    torch.manual_seed(0)
+    old = build_policy("cmvae").eval()
+    old.config.input_features[schema.KEY_STATE] = PolicyFeature(FeatureType.STATE, (len(schema.STATE_NAMES),))
+    assert schema.KEY_ENV_STATE not in old.config.input_features
+    old.save_pretrained(tmp_path / "old")
+    config = get_policy_class("cmvae").from_pretrained(tmp_path / "old").config
+    config.state_inputs = SCHOOL
+    warm = get_policy_class("cmvae").from_pretrained(tmp_path / "old", config=config).eval()
+    # The older checkpoint lists no env state; the fine-tune declares it (dimensionless, no stats).
+    assert warm.config.input_features[schema.KEY_ENV_STATE].type.value == "ENV"
+    b = school_frames()
+    torch.testing.assert_close(warm.select_action(b), old.select_action(b), rtol=0, atol=0)
+
+
+def test_a_batch_without_the_school_input_is_refused():
+    policy = with_random_branch(build_policy("cmvae", state_inputs=SCHOOL)).eval()
+    with pytest.raises(ValueError, match="reads 'observation.environment_state', which this batch lacks"):
+        policy.select_action(frames())
+    with pytest.raises(ValueError, match="environment_state components"):
+        build_policy("cmvae", state_inputs=("u", "lane_slot"))
+
+
+def test_mirroring_swaps_the_lanes_and_the_neighbour_side():
+    p = build_policy("cmvae", state_inputs=SCHOOL, hflip_prob=1.0)
+    stats = {
+        schema.KEY_STATE: {"min": [-1.0] * 8, "max": [1.0] * 8},
+        schema.KEY_ACTION: {"min": schema.ACTION_LOW.tolist(), "max": schema.ACTION_HIGH.tolist()},
+        schema.KEY_GATE_POSE: {"min": [0, -3, 0, -3.2], "max": [20, 3, 3, 0]},
+    }
+    p._mirror = mirror_maps(p.config, stats)
+    raw = torch.tensor([[1.0, 0.4, 0.25]])  # left lane, a neighbour 45 degrees to the left
+    b = {**frames(1), schema.KEY_ENV_STATE: raw, schema.KEY_ACTION: torch.zeros(1, 4)}
+    torch.testing.assert_close(
+        p.mirror_batch(b)[schema.KEY_ENV_STATE], torch.tensor([[-1.0, 0.4, -0.25]]), rtol=0, atol=0
+    )

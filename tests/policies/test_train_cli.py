@@ -19,6 +19,7 @@ def derived(smoke_root, tmp_path_factory):
     labels = [schema.KEY_GATE_POSE, schema.KEY_GATE_POSE_VALID]
     remove_feature(src, labels, output_dir=base / "no_labels", repo_id="fishbot/smoke")
     remove_feature(src, schema.KEY_IMAGE, output_dir=base / "no_image", repo_id="fishbot/smoke")
+    remove_feature(src, schema.KEY_ENV_STATE, output_dir=base / "no_env_state", repo_id="fishbot/smoke")
     return base
 
 
@@ -45,6 +46,15 @@ def test_a_dataset_without_gate_labels(derived, tmp_path, lerobot):
 def test_a_dataset_with_every_frame_unlabelled(unlabelled_root, tmp_path, lerobot):
     log = lerobot.train(unlabelled_root, tmp_path / "a", "--policy.type=bc_reg", check=False).log
     assert "no frame of the dataset is labelled" in log
+
+
+def test_a_dataset_recorded_before_the_school_input(derived, tmp_path, lerobot):
+    school = "--policy.state_inputs=[u,v,w,r,lane]"
+    log = lerobot.train(
+        derived / "no_env_state", tmp_path / "a", "--policy.type=cmvae", school, check=False
+    ).log
+    assert "recorded before fishbot wrote the school's lane" in log
+    assert not (tmp_path / "a" / "checkpoints").exists()
 
 
 def test_a_dataset_without_the_camera(derived, tmp_path, lerobot):

@@ -104,6 +104,38 @@ def test_on_states_where_the_gate_is_out_of_view_the_round_stores_the_experts_tu
     assert (np.sign(yaw) == np.sign(azimuth[out_of_view])).mean() > 0.9
 
 
+def test_a_learner_with_memory_and_lanes_flies_whole_episodes_and_each_state_gets_the_experts_label(tmp_path):
+    """A CM-VAE that remembers past frames and reads its motion and lane slot drives every fish of a
+    school of three for whole episodes: every state it visits is stored with the expert's command for
+    that state, and its lane input is the env's (so the three fish, with the same camera view at the
+    start, fly apart)."""
+    from fishbot.policies.reference import save_toy_checkpoint
+
+    ckpt = save_toy_checkpoint(
+        tmp_path / "ckpt", "cmvae", history_steps=(2,), state_inputs=("u", "v", "w", "r", "lane")
+    )
+    config = parse_args(dagger_args(tmp_path / "ds", ckpt, n_fish=3))
+    record(config)
+    data = pd.concat(pd.read_parquet(p) for p in sorted((tmp_path / "ds" / "data").rglob("*.parquet")))
+    meta = json.loads((tmp_path / "ds" / "meta" / "fishbot.json").read_text())
+    assert [e["policy_drove"] for e in meta["episodes"]] == [True] * 3
+
+    episode, clean = learner_and_expert(config, ckpt)
+    lanes = []
+    for fish in range(3):
+        rows = data[data["episode_index"] == fish]
+        stored = np.stack(rows[schema.KEY_ACTION].to_numpy())
+        steps = len(stored)
+        assert steps == episode.done_step[fish] and steps > 5  # the whole episode, to its end
+        np.testing.assert_allclose(stored, clean[:steps, fish], atol=1e-6)
+        assert np.abs(episode.actions[:steps, fish] - clean[:steps, fish]).max() > 0.05
+        lanes.append(np.stack(rows[schema.KEY_ENV_STATE].to_numpy())[:, schema.ENV_STATE_NAMES.index("lane")])
+    assert [set(lane.tolist()) for lane in lanes] == [{-1.0}, {0.0}, {1.0}]
+    # The lane moves the learner's first command (the toy's lane weights are random).
+    first = episode.actions[0]
+    assert np.abs(first[0] - first[2]).max() > 1e-3
+
+
 def test_beta_zero_is_the_expert_recording(toy_checkpoint, tmp_path):
     config = parse_args(dagger_args(tmp_path / "ds", toy_checkpoint, beta="0.0"))
     record(config)

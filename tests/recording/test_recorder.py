@@ -51,6 +51,9 @@ def test_round_trip_features_counts_and_decoding(smoke_dataset):
         assert tuple(ds.features[key]["shape"]) == feat["shape"]
     item = ds[5]
     assert item[schema.KEY_IMAGE].shape == (3, 64, 64)
+    assert item[schema.KEY_ENV_STATE].shape == (len(schema.ENV_STATE_NAMES),)
+    info = json.loads((root / "meta" / "info.json").read_text())
+    assert info["features"][schema.KEY_ENV_STATE]["names"] == list(schema.ENV_STATE_NAMES)
     assert item[schema.KEY_STATE].shape == (8,) and item[schema.KEY_ACTION].shape == (4,)
     assert item["task"] == "swim through the gates of the short track"
     assert all(e["gates_passed"] == e["n_gates"] for e in fb["episodes"])  # the expert did its job
@@ -75,6 +78,7 @@ def test_labels_and_actions_equal_the_expert_side_computation(smoke_dataset):
                 np.testing.assert_array_equal(got[schema.KEY_ACTION], frame[schema.KEY_ACTION])
                 np.testing.assert_array_equal(got[schema.KEY_GATE_POSE], frame[schema.KEY_GATE_POSE])
                 np.testing.assert_array_equal(got[schema.KEY_STATE], frame[schema.KEY_STATE])
+                np.testing.assert_array_equal(got[schema.KEY_ENV_STATE], frame[schema.KEY_ENV_STATE])
                 if k % 40 == 0 and k + 20 < len(fish_frames):
                     # The video frame decodes to (nearly, h264 is lossy) this rendered image, and
                     # much nearer to it than to the image 2 s later.

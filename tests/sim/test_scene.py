@@ -123,3 +123,25 @@ def test_fish_is_neutrally_buoyant_and_self_righting():
     pose = ph.poses()[0]
     assert abs(pose[2] - start[0, 2]) < 0.02  # neither sinks nor floats up
     assert abs(pose[3]) < 0.02 and abs(pose[4]) < 0.02  # back to level
+
+
+def test_lane_offsets_and_their_one_spacing():
+    """The lanes the expert and the task aim at (values as before the spacing had its own function)."""
+    from fishbot.tracks import GateSize
+
+    wide, narrow = GateSize(width=2.0), GateSize(width=1.0)  # spacing min(0.45, 0.28 × width)
+    assert sc.lane_spacing(1, wide) == 0.0 and sc.lane_spacing(2, wide) == 0.45
+    assert sc.lane_spacing(5, narrow) == 0.28
+    expected = {
+        (1, wide): [0.0],
+        (2, wide): [-0.225, 0.225],
+        (3, wide): [-0.45, 0.0, 0.45],
+        (5, wide): [-0.45, 0.0, 0.45, -0.45, 0.0],
+        (2, narrow): [-0.14, 0.14],
+        (4, narrow): [-0.28, 0.0, 0.28, -0.28],
+    }
+    for (n, gate), lanes in expected.items():
+        np.testing.assert_allclose(sc.lane_offsets(n, gate), lanes, rtol=0, atol=1e-15)
+        spacing = sc.lane_spacing(n, gate)
+        if n > 1:  # neighbouring lanes are one spacing apart
+            assert np.diff(np.unique(sc.lane_offsets(n, gate))) == pytest.approx(spacing)

@@ -24,12 +24,15 @@ from typing import Any, ClassVar
 
 import draccus
 from huggingface_hub.constants import CONFIG_NAME
-from lerobot.configs import NormalizationMode, PreTrainedConfig
+from lerobot.configs import FeatureType, NormalizationMode, PolicyFeature, PreTrainedConfig
 from lerobot.optim.optimizers import AdamConfig
 
 from fishbot import schema
 
 TRAIN_STAGES = ("representation", "control", "joint")
+INPUT_NAMES = schema.STATE_NAMES + schema.ENV_STATE_NAMES
+"""What ``state_inputs`` can name: the components of ``observation.state``, then of
+``observation.environment_state``."""
 
 
 @dataclass
@@ -137,12 +140,14 @@ class StagedPolicyConfig(ImagePolicyConfig):
     frames' representations are not trained through the head (no gradient), and before an episode's first
     step the first frame stands in for them, as LeRobot pads a training sample at an episode start."""
     state_inputs: tuple[str, ...] = ()
-    """Memory of the fish's own motion: the ``observation.state`` components (``schema.STATE_NAMES``,
-    e.g. ``[u,v,w,r]``) the behaviour-cloning head reads beside the image's representation. In kinematic
-    mode the body velocity is the command executed last, so the head knows which way the fish was
-    turning when the gate left its view. They enter through a branch added to the head's first layer and
+    """Non-image inputs of the behaviour-cloning head, by name, read beside the image's representation:
+    components of ``observation.state`` (``schema.STATE_NAMES``: the fish's own motion, e.g.
+    ``[u,v,w,r]``; in kinematic mode the body velocity is the command executed last, so the head knows
+    which way the fish was turning when the gate left its view) and of
+    ``observation.environment_state`` (``schema.ENV_STATE_NAMES``: its lane slot and nearest neighbour,
+    e.g. ``[u,v,w,r,lane]``). They enter through a branch added to the head's first layer and
     initialised to zero, so a checkpoint trained without them fine-tunes from exactly its own actions
-    (``--policy.path=... --policy.state_inputs=[u,v,w,r]``). ``()`` reads no state."""
+    (``--policy.path=... --policy.state_inputs=[u,v,w,r,lane]``). ``()`` reads none."""
     hflip_prob: float = 0.0
     """Training only: the share of each batch mirrored left to right, the image together with its action
     and gate-pose targets (``schema.MIRROR``), so that a gate at the image's left edge teaches the same
@@ -166,10 +171,11 @@ class StagedPolicyConfig(ImagePolicyConfig):
             # LeRobot decodes a --policy.path override as JSON, where `[u,v,w,r]` is no list: it
             # arrives as its characters. Read it as the list it spells.
             names = tuple(n.strip() for n in "".join(names).strip("[]").split(",") if n.strip())
-        if any(n not in schema.STATE_NAMES for n in names) or len(set(names)) != len(names):
+        if any(n not in INPUT_NAMES for n in names) or len(set(names)) != len(names):
             raise ValueError(
                 f"policy.state_inputs must be distinct names of observation.state components "
-                f"{list(schema.STATE_NAMES)} (e.g. [u,v,w,r]), got {list(names)!r}"
+                f"{list(schema.STATE_NAMES)} or observation.environment_state components "
+                f"{list(schema.ENV_STATE_NAMES)} (e.g. [u,v,w,r,lane]), got {list(names)!r}"
             )
         self.state_inputs = names
         if not 0.0 <= self.hflip_prob <= 1.0:
@@ -177,20 +183,39 @@ class StagedPolicyConfig(ImagePolicyConfig):
 
     @property
     def state_indices(self) -> list[int]:
-        """Indices into ``observation.state`` of ``state_inputs``."""
-        return [schema.STATE_NAMES.index(n) for n in self.state_inputs]
+        """Indices of ``state_inputs`` into the joined state (``observation.state``, then the env state)."""
+        return [INPUT_NAMES.index(n) for n in self.state_inputs]
+
+    @property
+    def state_keys(self) -> tuple[str, ...]:
+        """The features ``state_inputs`` read, in the order they are concatenated."""
+        keys = []
+        if any(n in schema.STATE_NAMES for n in self.state_inputs):
+            keys.append(schema.KEY_STATE)
+        if any(n in schema.ENV_STATE_NAMES for n in self.state_inputs):
+            keys.append(schema.KEY_ENV_STATE)
+        return tuple(keys)
 
     def validate_features(self) -> None:
-        """As the base, and ``state_inputs`` need the ``observation.state`` feature.
+        """As the base; ``state_inputs`` need their features.
+
+        ``observation.state`` must be there. ``observation.environment_state`` is declared where they read
+        it: a checkpoint trained before the environment state existed lists no such feature, so a fine-tune
+        that adds ``lane`` to its ``state_inputs`` declares it here (its shape is fixed by the schema, and
+        it is dimensionless, so it needs no dataset statistics).
 
         Raises:
-            ValueError: no camera, or ``state_inputs`` without ``observation.state``.
+            ValueError: no camera, or ``state_inputs`` of ``observation.state`` without that feature.
         """
         super().validate_features()
-        if self.state_inputs and schema.KEY_STATE not in self.input_features:
+        if schema.KEY_STATE in self.state_keys and schema.KEY_STATE not in self.input_features:
             raise ValueError(
                 f"policy.state_inputs={list(self.state_inputs)} reads '{schema.KEY_STATE}', which the "
                 f"dataset or env lacks (it has {sorted(self.input_features)}); set policy.state_inputs=[]"
+            )
+        if schema.KEY_ENV_STATE in self.state_keys and schema.KEY_ENV_STATE not in self.input_features:
+            self.input_features[schema.KEY_ENV_STATE] = PolicyFeature(
+                FeatureType.ENV, (len(schema.ENV_STATE_NAMES),)
             )
 
     @property

@@ -95,6 +95,17 @@ class StagedPolicy(ImagePolicy):
 
     def __init__(self, config: StagedPolicyConfig, **kwargs: Any) -> None:
         super().__init__(config, **kwargs)
+        meta = kwargs.get("dataset_meta")
+        if (
+            meta is not None
+            and schema.KEY_ENV_STATE in config.state_keys
+            and schema.KEY_ENV_STATE not in meta.features
+        ):
+            raise ValueError(
+                f"policy.state_inputs={list(config.state_inputs)} reads '{schema.KEY_ENV_STATE}', which the "
+                "dataset lacks: it was recorded before fishbot wrote the school's lane and neighbour input. "
+                "Record it again with this fishbot, or drop lane, nb_range and nb_bearing from state_inputs"
+            )
         self._history: list[Tensor] = []
         stats = kwargs.get("dataset_stats")
         self._mirror = mirror_maps(config, stats) if config.hflip_prob > 0 and stats is not None else None
@@ -154,12 +165,38 @@ class StagedPolicy(ImagePolicy):
         """
         if self.state_proj is None:
             return self.bc_head(features)
-        state = batch[schema.KEY_STATE]
+        state = self.state_vector(batch)
         # [-1, 1] over the training data's range; clamped, as the dynamic body turns faster than that.
         state = state.index_select(-1, self._state_index).clamp(-1.0, 1.0)
         head = self.bc_head
         assert isinstance(head, nn.Sequential)  # fishbot's heads are ``modules.mlp``
         return head[1:](head[0](features) + self.state_proj(state))
+
+    def state_vector(self, batch: dict[str, Tensor]) -> Tensor:
+        """``observation.state`` and ``observation.environment_state`` joined (``state_indices`` index it).
+
+        A feature no input reads may be absent: zeros of its width keep the offsets.
+
+        Raises:
+            ValueError: the batch lacks a feature that ``state_inputs`` read.
+        """
+        parts = []
+        for key, width in (
+            (schema.KEY_STATE, len(schema.STATE_NAMES)),
+            (schema.KEY_ENV_STATE, len(schema.ENV_STATE_NAMES)),
+        ):
+            if key in self.config.state_keys:
+                if key not in batch:
+                    raise ValueError(
+                        f"policy.state_inputs={list(self.config.state_inputs)} reads '{key}', which this "
+                        f"batch lacks (it has {sorted(batch)}); record the data or run the env with a "
+                        "fishbot that produces it"
+                    )
+                parts.append(batch[key].to(torch.float32))
+            else:
+                ref = batch[schema.KEY_IMAGE]
+                parts.append(ref.new_zeros((*ref.shape[:-3], width)))
+        return torch.cat(parts, dim=-1)
 
     def reset(self) -> None:
         """Forget the past frames' representations (``history_steps``): call it before each episode."""
