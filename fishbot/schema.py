@@ -56,18 +56,35 @@ ENV_KEY_ENV_STATE = "environment_state"
 """Env observation key of :data:`ENV_STATE_NAMES` (LeRobot maps it to ``observation.environment_state``)."""
 KEY_GATE_POSE_VALID = "observation.gate_pose_valid"
 """1.0 where ``observation.gate_pose`` is a real label, 0.0 on frames recorded without labels."""
+KEY_GATE_POSE_NEXT = "observation.gate_pose_next"
+"""Gate-pose label (:data:`GATE_POSE_NAMES`, same body-frame convention) of the gate after each fish's
+target gate in the track's sequence (laps wrap: a circle's last gate of a lap is followed by its gate 0
+of the next lap). Training only, like ``observation.gate_pose``."""
+KEY_GATE_POSE_NEXT_VALID = "observation.gate_pose_next_valid"
+"""1.0 where the sequence has a gate after the target and the frame is labelled; 0.0 otherwise (the last
+gate of the run, a finished fish, an unlabelled frame), and then ``observation.gate_pose_next`` is a copy
+of the target's own label as recorded (zeros on an unlabelled frame)."""
+ENV_KEY_GATE_POSE_NEXT = "gate_pose_next"
+"""Env observation key of the next gate's label (LeRobot maps it to ``observation.gate_pose_next``)."""
+ENV_KEY_GATE_POSE_NEXT_VALID = "gate_pose_next_valid"
+"""Env observation key of its flag (LeRobot maps it to ``observation.gate_pose_next_valid``)."""
+LABEL_FLAGS = {KEY_GATE_POSE: KEY_GATE_POSE_VALID, KEY_GATE_POSE_NEXT: KEY_GATE_POSE_NEXT_VALID}
+"""Each gate label and the flag that says on which frames it is real (its stats cover those only)."""
+_GATE_POSE_MIRROR = ((1, -1.0, 0.0), (3, -1.0, -np.pi))
 MIRROR: dict[str, tuple[tuple[int, float, float], ...]] = {
     KEY_ACTION: ((1, -1.0, 0.0), (3, -1.0, 0.0)),
-    KEY_GATE_POSE: ((1, -1.0, 0.0), (3, -1.0, -np.pi)),
+    KEY_GATE_POSE: _GATE_POSE_MIRROR,
+    KEY_GATE_POSE_NEXT: _GATE_POSE_MIRROR,
     KEY_STATE: ((1, -1.0, 0.0), (3, -1.0, 0.0), (5, -1.0, 0.0), (6, -1.0, 0.0)),
     KEY_ENV_STATE: ((0, -1.0, 0.0), (2, -1.0, 0.0)),
 }
 """What mirroring the camera image left to right does to the targets, as ``(index, scale, offset)``
 in raw units: sway ``v`` and yaw rate ``r`` change sign; the gate's azimuth ``θ`` changes sign and its
-relative yaw maps ``φ_rel → −φ_rel − π`` (a squarely faced gate, −π/2, stays); in the state, sway, roll
-rate, yaw rate and roll change sign; the lane slot and the neighbour's bearing change sign. Surge,
-heave, pitch and the polar angle are unchanged. The world is mirrored about the fish's x–z plane, so
-the expert's command for the mirrored scene is the mirrored command."""
+relative yaw maps ``φ_rel → −φ_rel − π`` (a squarely faced gate, −π/2, stays), in the target gate's
+label and the next gate's alike; in the state, sway, roll rate, yaw rate and roll change sign; the lane
+slot and the neighbour's bearing change sign. Surge, heave, pitch and the polar angle are unchanged.
+The world is mirrored about the fish's x–z plane, so the expert's command for the mirrored scene is the
+mirrored command."""
 KEY_REWARD = "next.reward"
 KEY_DONE = "next.done"
 
@@ -83,8 +100,10 @@ def dataset_features(
 ) -> dict[str, dict]:
     """The LeRobot feature schema of every fishbot dataset (the recorder writes exactly this).
 
-    ``observation.environment_state`` is recorded since it was added to the env; a recording made
-    before lacks it (it still loads, and trains every policy that does not read it).
+    ``observation.environment_state`` and then ``observation.gate_pose_next`` (with its flag) were
+    added after the first recordings; a recording made before lacks them (it still loads, and trains
+    every policy that does not read them), and the recorder never merges a part without them into one
+    with them.
 
     Args:
         fpv_height: FPV image height (pixels).
@@ -103,6 +122,12 @@ def dataset_features(
         KEY_ENV_STATE: {"dtype": "float32", "shape": (len(ENV_STATE_NAMES),), "names": list(ENV_STATE_NAMES)},
         KEY_GATE_POSE: {"dtype": "float32", "shape": (len(GATE_POSE_NAMES),), "names": list(GATE_POSE_NAMES)},
         KEY_GATE_POSE_VALID: {"dtype": "float32", "shape": (1,), "names": ["labelled"]},
+        KEY_GATE_POSE_NEXT: {
+            "dtype": "float32",
+            "shape": (len(GATE_POSE_NAMES),),
+            "names": list(GATE_POSE_NAMES),
+        },
+        KEY_GATE_POSE_NEXT_VALID: {"dtype": "float32", "shape": (1,), "names": ["next_labelled"]},
         KEY_ACTION: {"dtype": "float32", "shape": (len(ACTION_NAMES),), "names": list(ACTION_NAMES)},
         KEY_REWARD: {"dtype": "float32", "shape": (1,), "names": None},
         KEY_DONE: {"dtype": "bool", "shape": (1,), "names": None},

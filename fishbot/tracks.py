@@ -138,13 +138,12 @@ class TrackSpec:
             )
         if self.n_gates > 1:
             min_spacing = 2 * self.gate.width  # centre to centre
+            spacing = self.gate_spacing()
             if self.kind == "circle":
-                spacing = 2 * self.radius * math.sin(math.pi / self.n_gates)  # the chord
                 ratio = min_spacing / (2 * self.radius)
                 most = int(math.pi / math.asin(ratio)) if ratio < 1 else 1
                 what = f"radius {self.radius} m"
             else:
-                spacing = (self.length - self.first_gate_distance) / (self.n_gates - 1)
                 most = int((self.length - self.first_gate_distance) / min_spacing) + 1
                 what = f"length {self.length} m"
             if spacing < min_spacing:
@@ -152,6 +151,21 @@ class TrackSpec:
                     f"gates would be {spacing:.2f} m apart; need n_gates <= {most} for {what} and gate "
                     f"width {self.gate.width} m"
                 )
+
+    def gate_spacing(self) -> float:
+        """Centre-to-centre distance of neighbouring gates (m); ``inf`` for a single gate.
+
+        The chord on a circle, the path length between gates otherwise.
+        """
+        if self.n_gates < 2:
+            return math.inf
+        if self.kind == "circle":
+            return 2 * self.radius * math.sin(math.pi / self.n_gates)
+        return (self.length - self.first_gate_distance) / (self.n_gates - 1)
+
+    def widest_gate(self) -> float:
+        """The widest opening (m) the spacing allows: :meth:`validate` keeps gates two widths apart."""
+        return self.gate_spacing() / 2
 
 
 TRACK_KINDS = ("straight", "s_curve", "circle", "random")

@@ -32,6 +32,8 @@ def _default_features_map() -> dict[str, str]:
         schema.ENV_KEY_STATE: schema.KEY_STATE,
         schema.ENV_KEY_ENV_STATE: schema.KEY_ENV_STATE,
         schema.ENV_KEY_GATE_POSE: schema.KEY_GATE_POSE,
+        schema.ENV_KEY_GATE_POSE_NEXT: schema.KEY_GATE_POSE_NEXT,
+        schema.ENV_KEY_GATE_POSE_NEXT_VALID: schema.KEY_GATE_POSE_NEXT_VALID,
     }
 
 
@@ -63,7 +65,9 @@ class FishbotEnv(EnvConfig):
     randomize: bool = False
     """Domain randomisation (water colour, fog, light, gate colour, start pose) at every reset."""
     observe_gate_pose: bool = False
-    """Also emit the privileged gate-pose label (``observation.gate_pose``); for scripted experts."""
+    """Also emit the privileged gate-pose label (``observation.gate_pose``), and the next gate's
+    (``observation.gate_pose_next`` and its flag ``observation.gate_pose_next_valid``); for scripted
+    experts."""
     episode_length: int | None = None
     """Time limit in steps; default: the track's path length at 0.4 m/s plus 20 s."""
     render_camera: str = "chase"
@@ -78,8 +82,12 @@ class FishbotEnv(EnvConfig):
             type=FeatureType.VISUAL, shape=(self.fpv_height, self.fpv_width, 3)
         )
         if self.observe_gate_pose:
-            self.features[schema.ENV_KEY_GATE_POSE] = PolicyFeature(
-                type=FeatureType.STATE, shape=(len(schema.GATE_POSE_NAMES),)
+            for key in (schema.ENV_KEY_GATE_POSE, schema.ENV_KEY_GATE_POSE_NEXT):
+                self.features[key] = PolicyFeature(
+                    type=FeatureType.STATE, shape=(len(schema.GATE_POSE_NAMES),)
+                )
+            self.features[schema.ENV_KEY_GATE_POSE_NEXT_VALID] = PolicyFeature(
+                type=FeatureType.STATE, shape=(1,)
             )
 
     @property

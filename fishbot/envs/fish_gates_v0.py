@@ -57,8 +57,12 @@ class FishGatesEnv(gym.Env):
     sensing range and bearing in its heading frame over π; a lone fish reads ``[0, 1, 0]``; see
     :func:`fishbot.envs.neighbours.school_awareness`) and, when ``observe_gate_pose``, ``gate_pose:
     float32 (4,)`` = ``[r, θ, ψ, φ_rel]`` of the next gate in the body frame (Bonatti's convention, see
-    :func:`fishbot.geometry.gate_pose_label`). LeRobot maps them to ``observation.images.fpv``,
-    ``observation.state``, ``observation.environment_state`` and ``observation.gate_pose``.
+    :func:`fishbot.geometry.gate_pose_label`), ``gate_pose_next: float32 (4,)``, the same label of the
+    gate after it in the track's sequence (laps wrap), and ``gate_pose_next_valid: float32 (1,)``, 1
+    where there is such a gate and 0 at the run's last gate (the label then copies ``gate_pose``).
+    LeRobot maps them to ``observation.images.fpv``, ``observation.state``,
+    ``observation.environment_state``, ``observation.gate_pose``, ``observation.gate_pose_next`` and
+    ``observation.gate_pose_next_valid``.
 
     ## Rewards
     ``reward = reward_gate + reward_collision`` with ``reward_gate = 1 / n_gates`` per gate passed
@@ -94,7 +98,8 @@ class FishGatesEnv(gym.Env):
     * ``motion_mode``: ``"kinematic"`` (default) or ``"dynamic"``.
     * ``fpv_width``, ``fpv_height``: FPV resolution (default 64 × 64).
     * ``observe_fpv``: include the image (default True; False is a fast state-only env).
-    * ``observe_gate_pose``: include the privileged gate-pose label (default False).
+    * ``observe_gate_pose``: include the privileged gate-pose label, and the next gate's with its flag
+      (default False).
     * ``observe_school``: include ``environment_state``, the lane slot and the nearest neighbour's
       range and bearing (default True).
     * ``neighbour_sensor``: the range-and-bearing sensor, a
@@ -117,7 +122,8 @@ class FishGatesEnv(gym.Env):
 
     ## Version History
     * v0: initial version. ``environment_state`` (``observe_school``, on by default) was added later
-      without changing any other observation, reward, info or random draw for a seed.
+      without changing any other observation, reward, info or random draw for a seed; so were
+      ``gate_pose_next`` and ``gate_pose_next_valid`` (with ``observe_gate_pose``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012  (gymnasium's contract)

@@ -53,7 +53,8 @@ class SchoolConfig:
     observe_fpv: bool = True
     """The observation includes the FPV image (False: a fast state-only env)."""
     observe_gate_pose: bool = False
-    """The observation includes the privileged gate-pose label."""
+    """The observation includes the privileged gate-pose label, and the label of the gate after it with
+    its flag (``gate_pose_next``, ``gate_pose_next_valid``)."""
     observe_school: bool = True
     """The observation includes ``environment_state``: the fish's lane slot and the range and bearing
     of its nearest neighbour (``neighbour_sensor``)."""
@@ -304,14 +305,33 @@ class FishSchool:
 
     def gate_pose(self) -> np.ndarray:
         """Gate-pose label (N, 4) of each fish's target gate (its lane's aim point is not used)."""
+        return self._gate_label(self.task.target_gates())
+
+    def gate_pose_next(self, gate_pose: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Gate-pose label of the gate after each fish's target (``schema.KEY_GATE_POSE_NEXT``).
+
+        Args:
+            gate_pose: :meth:`gate_pose`, if already computed (it is copied where there is no next gate).
+
+        Returns:
+            The label (N, 4), in the convention of :meth:`gate_pose`, and its flag (N, 1) float32: 1 where
+            the sequence has a gate after the target (laps wrap: a lap's last gate is followed by the
+            next lap's first), else 0, and there the label is a copy of the target's own.
+        """
+        gates, has_next = self.task.next_gates()
+        target = self.gate_pose() if gate_pose is None else gate_pose
+        label = np.where(has_next[:, None], self._gate_label(gates), target).astype(np.float32)
+        return label, has_next.astype(np.float32)[:, None]
+
+    def _gate_label(self, gates: np.ndarray) -> np.ndarray:
+        """Gate-pose label (N, 4) of gate ``gates[i]`` seen from fish ``i``."""
         pose = self.motion.poses
-        g = self.task.target_gates()
         return gate_pose_label(
             pose[:, :3],
             kinematics.rotation_S(pose[:, 3:]),
             pose[:, 5],
-            self.track.gate_pos[g],
-            self.track.gate_yaw[g],
+            self.track.gate_pos[gates],
+            self.track.gate_yaw[gates],
         )
 
     def environment_state(self) -> np.ndarray:

@@ -1,8 +1,8 @@
 """What both ``FishGates-v0`` wrappers share: one fish's spaces, the observation builder, the action check.
 
 Observation keys come from :mod:`fishbot.schema` (``ENV_KEY_PIXELS``/``ENV_CAMERA``,
-``ENV_KEY_STATE``, ``ENV_KEY_ENV_STATE``, ``ENV_KEY_GATE_POSE``); LeRobot's ``features_map`` maps them
-to the dataset keys.
+``ENV_KEY_STATE``, ``ENV_KEY_ENV_STATE``, ``ENV_KEY_GATE_POSE``, ``ENV_KEY_GATE_POSE_NEXT`` and its
+flag); LeRobot's ``features_map`` maps them to the dataset keys.
 """
 
 from __future__ import annotations
@@ -43,9 +43,9 @@ def single_spaces(school: FishSchool) -> tuple[spaces.Dict, spaces.Box]:
             -1.0, 1.0, (len(schema.ENV_STATE_NAMES),), dtype=np.float32
         )
     if school.observe_gate_pose:
-        obs[schema.ENV_KEY_GATE_POSE] = spaces.Box(
-            -np.inf, np.inf, (len(schema.GATE_POSE_NAMES),), dtype=np.float32
-        )
+        for key in (schema.ENV_KEY_GATE_POSE, schema.ENV_KEY_GATE_POSE_NEXT):
+            obs[key] = spaces.Box(-np.inf, np.inf, (len(schema.GATE_POSE_NAMES),), dtype=np.float32)
+        obs[schema.ENV_KEY_GATE_POSE_NEXT_VALID] = spaces.Box(0.0, 1.0, (1,), dtype=np.float32)
     return spaces.Dict(obs), spaces.Box(schema.ACTION_LOW, schema.ACTION_HIGH, dtype=np.float32)
 
 
@@ -59,7 +59,8 @@ def build_observation(school: FishSchool, fish: int | None = None) -> dict:
     Returns:
         ``{pixels: {fpv: uint8 (…, H, W, 3)}}`` when the school observes FPV, ``agent_pos``
         float32 (…, 8), when it observes its school ``environment_state`` float32 (…, 3) and, when it
-        observes the gate pose, ``gate_pose`` float32 (…, 4).
+        observes the gate pose, ``gate_pose`` float32 (…, 4), the next gate's ``gate_pose_next`` float32
+        (…, 4) and its flag ``gate_pose_next_valid`` float32 (…, 1).
     """
     obs: dict = {}
     if school.observe_fpv:
@@ -72,7 +73,13 @@ def build_observation(school: FishSchool, fish: int | None = None) -> dict:
         obs[schema.ENV_KEY_ENV_STATE] = env_state if fish is None else env_state[fish]
     if school.observe_gate_pose:
         gate = school.gate_pose()
-        obs[schema.ENV_KEY_GATE_POSE] = gate if fish is None else gate[fish]
+        gate_next, next_valid = school.gate_pose_next(gate)
+        for key, value in (
+            (schema.ENV_KEY_GATE_POSE, gate),
+            (schema.ENV_KEY_GATE_POSE_NEXT, gate_next),
+            (schema.ENV_KEY_GATE_POSE_NEXT_VALID, next_valid),
+        ):
+            obs[key] = value if fish is None else value[fish]
     return obs
 
 

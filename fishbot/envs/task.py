@@ -147,6 +147,18 @@ class GateTracker:
         """(N,) index of each fish's target gate (the last gate once finished)."""
         return self.track.sequence[np.minimum(self.target, self.n_targets - 1)]
 
+    def next_gates(self) -> tuple[np.ndarray, np.ndarray]:
+        """The gate after each fish's target in the sequence (laps wrap: the sequence repeats the gates).
+
+        Returns:
+            (N,) gate indices (the target gate itself where there is none) and (N,) bool: whether the
+            sequence has a gate after the target (False at the run's last gate and once finished).
+        """
+        after = self.target + 1
+        has_next = after < self.n_targets
+        passage = np.where(has_next, after, np.minimum(self.target, self.n_targets - 1))
+        return self.track.sequence[passage], has_next
+
     def aim_points(self) -> np.ndarray:
         """(N, 3) each fish's aim point: its target gate's centre shifted to the fish's lane."""
         return self._aim.copy()
@@ -365,6 +377,10 @@ class GateTask:
     def target_gates(self) -> np.ndarray:
         """(N,) index of each fish's target gate (the last gate once finished)."""
         return self.tracker.target_gates()
+
+    def next_gates(self) -> tuple[np.ndarray, np.ndarray]:
+        """The gate after each fish's target, and whether there is one (:meth:`GateTracker.next_gates`)."""
+        return self.tracker.next_gates()
 
     def info(self, fish_pose: np.ndarray, fish: int | None = None) -> dict:
         """The env's ``info``: per-fish arrays, or Python scalars of one ``fish``.

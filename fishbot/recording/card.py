@@ -56,6 +56,12 @@ def card_kwargs(root: Path) -> dict:
 `observation.environment_state` [lane, nb_range, nb_bearing] is what a fish knows of its school: its
 lane slot in the formation (+ left, -1 to 1), and its nearest neighbour's range over the sensing range
 (1: none within it) and bearing in its heading frame over π, from an acoustic sensor{heard}."""
+    following = ""
+    if schema.KEY_GATE_POSE_NEXT in info["features"]:
+        following = """ `observation.gate_pose_next` is the same label of the gate after that one in the
+track's sequence (laps wrap); where `observation.gate_pose_next_valid` is 0 there is none (the run's last
+gate) or the frame is unlabelled, and the label copies `observation.gate_pose` (its stats cover the
+other frames only)."""
     status = "Complete." if fb["complete"] else "**Incomplete** (recording interrupted)."
     description = f"""Privileged-expert rollouts of robotic fish swimming through gate frames, recorded with
 fishbot in MuJoCo ({recipe["motion_mode"]} motion mode, {recipe["n_fish"]} fish per
@@ -80,7 +86,7 @@ scene, every fish its own episode). {status}
 `observation.gate_pose` is the training-only label [r, θ, ψ, φ_rel] of the next gate (Bonatti et al.
 2020's convention, fish body frame); where `observation.gate_pose_valid` is 0 the frame is unlabelled
 and the label holds zeros (its stats cover labelled frames only). `action` is the expert's clean
-command; the executed one carried DART noise (std {recipe["dart_noise"]}).{school}
+command; the executed one carried DART noise (std {recipe["dart_noise"]}).{following}{school}
 
 **Reproducing:** `meta/fishbot.json` holds the recipe and, per episode, the track spec, reset seed,
 noise seed, fish index, drawn randomisation values, label flag, neighbour sensor and expert version;

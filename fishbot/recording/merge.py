@@ -134,20 +134,30 @@ def _stage(
 
 
 def _labelled_gate_pose_stats(root: Path) -> None:
-    """Recompute ``observation.gate_pose`` stats over labelled frames only (unlabelled ones hold zeros)."""
+    """Recompute each gate label's stats over the frames its flag marks real (``schema.LABEL_FLAGS``).
+
+    Unlabelled frames hold zeros, and where no gate follows the target the next label copies the
+    target's own; neither may widen the min/max range a policy normalises the label with.
+    """
     import pandas as pd
     from lerobot.datasets.compute_stats import get_feature_stats
 
     data = pd.concat(pd.read_parquet(p) for p in sorted((root / "data").rglob("*.parquet")))
-    valid = np.asarray(data[schema.KEY_GATE_POSE_VALID], dtype=np.float32).reshape(-1) > 0.5
-    if valid.all() or not valid.any():
-        return
-    labels = np.stack(data[schema.KEY_GATE_POSE].to_numpy())[valid]
     stats_path = root / "meta" / "stats.json"
     stats = json.loads(stats_path.read_text())
-    fresh = get_feature_stats(labels, axis=0, keepdims=False)
-    stats[schema.KEY_GATE_POSE] = {k: np.asarray(v).tolist() for k, v in fresh.items()}
-    stats_path.write_text(json.dumps(stats, indent=4))
+    changed = False
+    for label, flag in schema.LABEL_FLAGS.items():
+        if label not in data or flag not in data:
+            continue
+        valid = np.asarray(data[flag], dtype=np.float32).reshape(-1) > 0.5
+        if valid.all() or not valid.any():
+            continue
+        labels = np.stack(data[label].to_numpy())[valid]
+        fresh = get_feature_stats(labels, axis=0, keepdims=False)
+        stats[label] = {k: np.asarray(v).tolist() for k, v in fresh.items()}
+        changed = True
+    if changed:
+        stats_path.write_text(json.dumps(stats, indent=4))
 
 
 def shard_plan(plan: list[Scene], index: int, count: int) -> list[Scene]:

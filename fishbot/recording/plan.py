@@ -71,7 +71,8 @@ def make_plan(config: RecordConfig) -> list[Scene]:
         labelled = bool(rng.random() >= config.unlabelled_fraction)
         width, height = spec.gate.width, spec.gate.height
         if dr.enable and dr.gate_width is not None:
-            width = float(rng.uniform(*dr.gate_width))
+            # A small circle's chord caps the drawn width (gates stay two widths apart); no valid plan moves.
+            width = min(float(rng.uniform(*dr.gate_width)), spec.widest_gate())
         if dr.enable and dr.gate_height is not None:
             height = float(rng.uniform(*dr.gate_height))
         if (width, height) != (spec.gate.width, spec.gate.height):

@@ -356,8 +356,9 @@ def finished_scenes(parts: Path, scenes: list[Scene], where: str, rerun: str) ->
 def missing_features(part: Path) -> list[str]:
     """The features of :func:`fishbot.schema.dataset_features` that the dataset at ``part`` lacks.
 
-    A part recorded before a feature was added (``observation.environment_state``) lacks it; LeRobot
-    merges only datasets with the same features.
+    Every feature added after the first recordings is covered without a list of its own: a part recorded
+    before ``observation.environment_state`` or ``observation.gate_pose_next`` (and its flag) existed
+    lacks it; LeRobot merges only datasets with the same features.
     """
     info = json.loads((part / "meta" / "info.json").read_text())
     return [k for k in schema.dataset_features() if k not in info["features"]]
@@ -376,9 +377,10 @@ def refuse_older_part(part: Path, what: str, fix: str) -> None:
     """
     missing = missing_features(part)
     if missing:
+        them = "it" if len(missing) == 1 else "them"
         raise ValueError(
             f"{what} recorded by an older fishbot, without {', '.join(missing)}; parts with and without "
-            f"it cannot be merged, so re-record the older one: {fix}"
+            f"{them} cannot be merged, so re-record the older one: {fix}"
         )
 
 

@@ -120,6 +120,7 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
         obs = step.obs
         images, state = obs[schema.ENV_KEY_PIXELS][schema.ENV_CAMERA], obs[schema.ENV_KEY_STATE]
         gate_pose, env_state = obs[schema.ENV_KEY_GATE_POSE], obs[schema.ENV_KEY_ENV_STATE]
+        gate_next, next_valid = obs[schema.ENV_KEY_GATE_POSE_NEXT], obs[schema.ENV_KEY_GATE_POSE_NEXT_VALID]
         ended = step.terminated | step.truncated
         label = step.command.label
         assert label is not None  # an ExpertActor always labels
@@ -131,6 +132,10 @@ def rollout_scene(config: RecordConfig, scene: Scene) -> tuple[list[list[dict]],
                     schema.KEY_ENV_STATE: env_state[i],
                     schema.KEY_GATE_POSE: gate_pose[i] if scene.labelled else no_label,
                     schema.KEY_GATE_POSE_VALID: valid,
+                    # Where there is no gate after the target the env copies the target's label; an
+                    # unlabelled frame holds zeros for both, and both flags are 0.
+                    schema.KEY_GATE_POSE_NEXT: gate_next[i] if scene.labelled else no_label,
+                    schema.KEY_GATE_POSE_NEXT_VALID: next_valid[i] * valid,
                     schema.KEY_ACTION: label[i],
                     schema.KEY_REWARD: np.array([step.reward[i]], dtype=np.float32),
                     schema.KEY_DONE: np.array([ended[i]]),

@@ -309,7 +309,11 @@ def settable_fields(config_cls):
 @pytest.mark.parametrize(
     ("policy_type", "fields"),
     [
-        ("cmvae", {"n_z", "constrained", "bc_hidden", "train_stage", "beta", "image_weight", "gate_weight"}),
+        (
+            "cmvae",
+            {"n_z", "constrained", "bc_hidden", "train_stage", "beta", "image_weight", "gate_weight"}
+            | {"next_gate_weight"},
+        ),
         ("bc_img", {"n_z", "bc_hidden", "train_stage", "beta", "image_weight"}),
         ("bc_reg", {"bc_hidden", "train_stage", "gate_weight"}),
         ("bc_full", set()),
@@ -360,7 +364,9 @@ def test_an_old_checkpoint_loads_strictly_and_acts_the_same(tmp_path, case):
     assert dropped == set(type(loaded.config).legacy_fields)
     assert all(getattr(loaded.config, name) is None for name in dropped)  # accepted, not kept
     loaded.config._save_pretrained(tmp_path)  # and not written again; fields added since get their defaults
-    added = {"history_steps", "hflip_prob", "state_inputs"} & settable_fields(type(loaded.config))
+    added = {"history_steps", "hflip_prob", "state_inputs", "next_gate_weight"} & settable_fields(
+        type(loaded.config)
+    )
     assert set(json.loads((tmp_path / "config.json").read_text())) == set(old_config) - dropped | added
     assert all(not getattr(loaded.config, name) for name in added)  # defaults: no memory, no mirroring
     image = {schema.KEY_IMAGE: reference_batch()[schema.KEY_IMAGE]}

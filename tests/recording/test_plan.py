@@ -60,3 +60,16 @@ def test_a_recipe_path_still_works(tmp_path):
     assert (config.repo_id, config.tracks, config.n_fish) == ("me/fish", ["short"], 2)
     with pytest.raises(ValueError, match="fishbot_smoke"):
         parse_args(["--recipe=no_such_recipe"])
+
+
+@pytest.mark.parametrize("name", RECIPES)
+def test_every_dagger_round_of_a_recipe_plans_valid_tracks(name):
+    """Round r of a DAgger run records a recipe at its seed + r - 1: every such plan (five rounds) builds
+    its tracks, gate sizes drawn included (a small circle caps the drawn width at two widths apart)."""
+    from fishbot.tracks import build_track
+
+    config = parse_args([f"--recipe={name}"])
+    for r in range(5):
+        config.seed = parse_args([f"--recipe={name}"]).seed + r
+        for scene in make_plan(config):
+            build_track(scene.track)

@@ -77,6 +77,13 @@ def test_labels_and_actions_equal_the_expert_side_computation(smoke_dataset):
                 got = data.iloc[row]
                 np.testing.assert_array_equal(got[schema.KEY_ACTION], frame[schema.KEY_ACTION])
                 np.testing.assert_array_equal(got[schema.KEY_GATE_POSE], frame[schema.KEY_GATE_POSE])
+                np.testing.assert_array_equal(
+                    got[schema.KEY_GATE_POSE_NEXT], frame[schema.KEY_GATE_POSE_NEXT]
+                )
+                np.testing.assert_array_equal(
+                    np.atleast_1d(got[schema.KEY_GATE_POSE_NEXT_VALID]),
+                    frame[schema.KEY_GATE_POSE_NEXT_VALID],
+                )
                 np.testing.assert_array_equal(got[schema.KEY_STATE], frame[schema.KEY_STATE])
                 np.testing.assert_array_equal(got[schema.KEY_ENV_STATE], frame[schema.KEY_ENV_STATE])
                 if k % 40 == 0 and k + 20 < len(fish_frames):

@@ -87,6 +87,11 @@ class ImagePolicyConfig(PreTrainedConfig):
         return False
 
     @property
+    def needs_next_gate_labels(self) -> bool:
+        """Whether training this config needs the label of the gate after the target in the dataset."""
+        return False
+
+    @property
     def observation_delta_indices(self) -> list[int] | None:
         """Single frame: no observation history."""
         return None
@@ -110,7 +115,7 @@ class ImagePolicyConfig(PreTrainedConfig):
         return None
 
     def validate_features(self) -> None:
-        """Require the camera and drop the label flag, which ``forward`` reads raw (never normalised).
+        """Require the camera and drop the label flags, which ``forward`` reads raw (never normalised).
 
         Raises:
             ValueError: the dataset or env has no ``observation.images.fpv``.
@@ -120,7 +125,8 @@ class ImagePolicyConfig(PreTrainedConfig):
                 f"{self.type} needs the camera feature '{schema.KEY_IMAGE}' (64×64 RGB); the dataset or env "
                 f"has {sorted(self.input_features)}"
             )
-        self.input_features.pop(schema.KEY_GATE_POSE_VALID, None)
+        for flag in schema.LABEL_FLAGS.values():
+            self.input_features.pop(flag, None)
 
 
 @dataclass

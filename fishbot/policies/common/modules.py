@@ -6,7 +6,8 @@ representations".
 Architecture in numbers: 5×5 conv 32 stride 2 + max-pool 2; three residual blocks (BN-ReLU-conv3×3 s2,
 BN-ReLU-conv3×3, 1×1 s2 skip) with 32, 64, 128 channels → 2×2×128 → Dense 64 → Dense 32 → 2·n_z; image
 decoder Dense 1024 + six transposed convs → 64×64×3, tanh; gate decoder linear (or BC_con's
-per-component MLPs); behaviour-cloning head 256 → 16 → 4.
+per-component MLPs), and optionally a second linear one for the gate after that one; behaviour-cloning
+head 256 → 16 → 4.
 
 The KL term is the correct one for a diagonal Gaussian with a log-variance head,
 ``-½ Σ (1 + log σ² − μ² − σ²)``; the paper's reference code puts σ where log σ² belongs, which drives
@@ -201,6 +202,24 @@ def kl_divergence(mu: Tensor, logvar: Tensor) -> Tensor:
     return -0.5 * torch.sum(1 + logvar - mu.pow(2) - logvar.exp(), dim=1)
 
 
+def masked_mse(pred: Tensor, target: Tensor, valid: Tensor | None) -> Tensor:
+    """MSE over the frames whose flag is 1: each frame's mean over components, averaged over those.
+
+    Args:
+        pred: (B, D) predictions.
+        target: (B, D) targets.
+        valid: (B,) or (B, 1) flags (1: the frame counts, 0: it contributes nothing), or None (all count).
+
+    Returns:
+        The scalar loss (0 when no frame counts).
+    """
+    per_frame = F.mse_loss(pred, target, reduction="none").mean(dim=1)
+    if valid is None:
+        return per_frame.mean()
+    w = valid.reshape(-1).to(per_frame.dtype)
+    return (per_frame * w).sum() / w.sum().clamp_min(1.0)
+
+
 def masked_gate_mse(pred: Tensor, batch: dict[str, Tensor], train_stage: str) -> Tensor:
     """Gate-pose MSE over labelled frames only (``observation.gate_pose_valid`` = 1).
 
@@ -220,9 +239,28 @@ def masked_gate_mse(pred: Tensor, batch: dict[str, Tensor], train_stage: str) ->
             f"train_stage={train_stage!r} trains the gate decoder but the batch has no "
             f"'{schema.KEY_GATE_POSE}'; record labelled data or use --policy.train_stage=control"
         )
-    per_frame = F.mse_loss(pred, batch[schema.KEY_GATE_POSE], reduction="none").mean(dim=1)
-    valid = batch.get(schema.KEY_GATE_POSE_VALID)
-    if valid is None:
-        return per_frame.mean()
-    w = valid.reshape(-1).to(per_frame.dtype)
-    return (per_frame * w).sum() / w.sum().clamp_min(1.0)
+    return masked_mse(pred, batch[schema.KEY_GATE_POSE], batch.get(schema.KEY_GATE_POSE_VALID))
+
+
+def masked_next_gate_mse(pred: Tensor, batch: dict[str, Tensor], train_stage: str) -> Tensor:
+    """MSE of the gate after the target over the frames that have one (``gate_pose_next_valid`` = 1).
+
+    Args:
+        pred: (B, 4) predicted labels of the next gate.
+        batch: the training batch with ``observation.gate_pose_next`` and its flag (both needed: where
+            there is no next gate the label copies the target's, which must not train this decoder).
+        train_stage: the policy's stage, named in the error when the batch has no such label.
+
+    Returns:
+        The scalar loss; frames with the flag 0 contribute nothing.
+
+    Raises:
+        ValueError: the batch lacks the next gate's label or its flag.
+    """
+    missing = [k for k in (schema.KEY_GATE_POSE_NEXT, schema.KEY_GATE_POSE_NEXT_VALID) if k not in batch]
+    if missing:
+        raise ValueError(
+            f"train_stage={train_stage!r} trains the next-gate decoder (next_gate_weight > 0) but the batch "
+            f"has no {missing}; record the data with this fishbot, or set --policy.next_gate_weight=0"
+        )
+    return masked_mse(pred, batch[schema.KEY_GATE_POSE_NEXT], batch[schema.KEY_GATE_POSE_NEXT_VALID])

@@ -7,7 +7,7 @@ per-type representation.
 from __future__ import annotations
 
 import abc
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import torch
@@ -90,7 +90,7 @@ class StagedPolicy(ImagePolicy):
     encoder: nn.Module
     bc_head: nn.Module
 
-    REPRESENTATION = ("encoder", "image_decoder", "gate_decoder")
+    REPRESENTATION = ("encoder", "image_decoder", "gate_decoder", "next_gate_decoder")
     """Attribute names of the modules ``control`` freezes (those a type has)."""
 
     def __init__(self, config: StagedPolicyConfig, **kwargs: Any) -> None:
@@ -118,15 +118,26 @@ class StagedPolicy(ImagePolicy):
             "_state_index", torch.tensor(config.state_indices, dtype=torch.long), persistent=False
         )
 
-    STATE_BRANCH = "state_proj.weight"
-    """The weight a checkpoint without ``state_inputs`` lacks; it loads with the branch at zero."""
+    OPTIONAL_WEIGHTS: ClassVar[dict[str, str]] = {
+        "state_proj.": (
+            "no state_inputs branch; it starts at zero, so the policy first acts as the checkpoint did"
+        ),
+        "next_gate_decoder.": (
+            "no next-gate decoder (next_gate_weight); it keeps its fresh initialisation, and no action "
+            "reads it, so the policy first acts as the checkpoint did"
+        ),
+    }
+    """Weight groups (by name prefix) a checkpoint may lack as a whole: a module added to an older
+    checkpoint's model by a fine-tune, each with the line its warm start prints."""
 
     @classmethod
     def _load_as_safetensor(cls, model: Any, model_file: str, map_location: str, strict: bool) -> Any:
-        """Load the weights strictly, except a missing ``state_inputs`` branch (a warm start at zero).
+        """Load the weights strictly, except whole optional groups the file lacks (:attr:`OPTIONAL_WEIGHTS`).
 
-        LeRobot loads non-strictly by default; a fishbot checkpoint must match its class exactly, so
-        any other missing or unexpected weight is refused.
+        LeRobot loads non-strictly by default; a fishbot checkpoint must match its class exactly, so any
+        other missing weight, a group missing in part, or an unexpected weight is refused. A group the
+        file lacks keeps the model's own initialisation (the ``state_inputs`` branch: zero), and one line
+        says so.
 
         Raises:
             ValueError: the file's weights do not match the policy's.
@@ -137,20 +148,17 @@ class StagedPolicy(ImagePolicy):
             keys = set(f.keys())
         expected = set(model.state_dict())
         missing, unexpected = expected - keys, keys - expected
-        warm = missing == {cls.STATE_BRANCH}
-        if (missing and not warm) or unexpected:
+        groups = {prefix: {k for k in expected if k.startswith(prefix)} for prefix in cls.OPTIONAL_WEIGHTS}
+        warm = [prefix for prefix, group in groups.items() if group and group <= missing]
+        if missing - set().union(*(groups[prefix] for prefix in warm)) or unexpected:
             raise ValueError(
                 f"{model_file} does not match a {model.name} policy with this config: missing "
                 f"{sorted(missing)}, unexpected {sorted(unexpected)}; load it with the config it was "
                 "trained with (its own config.json)"
             )
         model = super()._load_as_safetensor(model, model_file, map_location, strict=not warm)
-        if warm:
-            print(
-                f"{model.name}: the checkpoint has no state_inputs branch; it starts at zero, so the "
-                "policy first acts as the checkpoint did",
-                flush=True,
-            )
+        for prefix in warm:
+            print(f"{model.name}: the checkpoint has {cls.OPTIONAL_WEIGHTS[prefix]}", flush=True)
         return model
 
     def head(self, features: Tensor, batch: dict[str, Tensor]) -> Tensor:
@@ -431,15 +439,17 @@ def split_history(batch: dict[str, Tensor], n_past: int) -> tuple[dict[str, Tens
 
 
 def check_gate_labels(config: ImagePolicyConfig, meta: Any) -> None:
-    """Refuse, before any step, a training set without gate labels when ``config`` needs them.
+    """Refuse, before any step, a training set without the gate labels ``config`` trains on.
 
     Args:
         config: the policy config.
         meta: the training set's ``LeRobotDatasetMetadata``.
 
     Raises:
-        ValueError: the dataset has no gate-pose feature, or no labelled frame.
+        ValueError: the dataset has no gate-pose feature, or no labelled frame; or, for a next-gate
+            decoder (:func:`check_next_gate_labels`), no next gate's label, or no frame with one.
     """
+    check_next_gate_labels(config, meta)
     if not config.needs_gate_labels:
         return
     stage = getattr(config, "train_stage", None)
@@ -457,4 +467,41 @@ def check_gate_labels(config: ImagePolicyConfig, meta: Any) -> None:
         raise ValueError(
             f"{config.type} with train_stage={stage!r} trains the gate decoder, but no frame of "
             f"the dataset is labelled ('{schema.KEY_GATE_POSE_VALID}' is 0 everywhere); {fix}"
+        )
+
+
+def check_next_gate_labels(config: ImagePolicyConfig, meta: Any) -> None:
+    """Refuse, before any step, a training set without the next gate's label when ``config`` trains it.
+
+    Args:
+        config: the policy config (``next_gate_weight > 0`` in the representation or joint stage).
+        meta: the training set's ``LeRobotDatasetMetadata``.
+
+    Raises:
+        ValueError: the dataset has no ``observation.gate_pose_next`` (or its flag): it was recorded
+            before fishbot wrote it; or no frame has a next gate labelled.
+    """
+    if not config.needs_next_gate_labels:
+        return
+    weight, stage = getattr(config, "next_gate_weight", None), getattr(config, "train_stage", None)
+    what = (
+        f"{config.type} with next_gate_weight={weight} and train_stage={stage!r} trains the next-gate decoder"
+    )
+    fix = (
+        "set --policy.next_gate_weight=0, or load a trained representation with --policy.train_stage=control"
+    )
+    missing = [
+        k for k in (schema.KEY_GATE_POSE_NEXT, schema.KEY_GATE_POSE_NEXT_VALID) if k not in meta.features
+    ]
+    if missing:
+        raise ValueError(
+            f"{what}, but the dataset has no {' or '.join(repr(k) for k in missing)}: it was recorded "
+            f"before fishbot wrote the next gate's label. Record it again with this fishbot, or {fix}"
+        )
+    valid = (meta.stats or {}).get(schema.KEY_GATE_POSE_NEXT_VALID, {}).get("max")
+    if valid is not None and float(np.max(valid)) <= 0:
+        raise ValueError(
+            f"{what}, but no frame of the dataset has a next gate labelled "
+            f"('{schema.KEY_GATE_POSE_NEXT_VALID}' is 0 everywhere: unlabelled frames, or tracks of one "
+            f"gate); record labelled data on tracks of two gates or more, or {fix}"
         )
