@@ -49,3 +49,20 @@ done
 for ck in policies/cmvae/0.4.0 policies/cmvae_circle/0.1.0 $CK/001000/pretrained_model; do
   python experiments/generalist/probe_start.py --policy.path=$ck
 done
+
+# After the search on round 1: can the latent learn to see the far post? The expert's first 15 s of
+# circles from their centre in water clear enough to see it (fishbot_circle_starts), merged with round 1's
+# aggregate, and 1000 more steps from round 1's step 1000 (its config: lr 1e-4, mirroring, lanes).
+R1=$OUT/cmvae/dagger/round-1
+stage record_circle_starts fishbot-record --recipe=fishbot_circle_starts \
+  --root=outputs/datasets/fishbot/circle_starts --resume=true
+stage aggregate_circle_starts python experiments/generalist/aggregate.py \
+  --out=$OUT/circle_starts/aggregate --stats_from=$CK/001000/pretrained_model $R1/aggregate \
+  outputs/datasets/fishbot/circle_starts
+stage circle_starts fishbot-train --policy.path=$CK/001000/pretrained_model --steps=1000 --save_freq=500 \
+  --dataset.root=$OUT/circle_starts/aggregate --dataset.repo_id=fishbot/broad_train \
+  --output_dir=$OUT/circle_starts/train "${TRAIN[@]}"
+CS=$OUT/circle_starts/train/checkpoints
+python experiments/generalist/probe_start.py --policy.path=$CS/001000/pretrained_model
+fishbot-benchmark --suite=circles --policy.path=$CS/000500/pretrained_model --policy.path=$CS/001000/pretrained_model \
+  '--labels=[starts_500,starts_1000]' "${BENCH[@]}" --output_dir=docs/results/circles-kinematic-generalist-starts
