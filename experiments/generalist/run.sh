@@ -66,3 +66,18 @@ CS=$OUT/circle_starts/train/checkpoints
 python experiments/generalist/probe_start.py --policy.path=$CS/001000/pretrained_model
 fishbot-benchmark --suite=circles --policy.path=$CS/000500/pretrained_model --policy.path=$CS/001000/pretrained_model \
   '--labels=[starts_500,starts_1000]' "${BENCH[@]}" --output_dir=docs/results/circles-kinematic-generalist-starts
+
+# After the search: does the latent take the gate after next (--policy.next_gate_weight)? The broad set
+# recorded again with that label, round 1's step 1000 fine-tuned 1000 steps on it with round 1's
+# normalisation kept (the new label's own stats come from the data), and the loss terms compared.
+stage record_broad_next fishbot-record --recipe=fishbot_broad_train --root=outputs/datasets/fishbot/broad_train_next \
+  --resume=true
+python -c "from pathlib import Path; from fishbot.training.dagger import pin_stats; \
+pin_stats(Path('outputs/datasets/fishbot/broad_train_next'), Path('$CK/001000/pretrained_model'))"
+stage next_gate fishbot-train --policy.path=$CK/001000/pretrained_model --steps=1000 --save_freq=500 \
+  --dataset.root=outputs/datasets/fishbot/broad_train_next --output_dir=$OUT/next_gate/train \
+  "${TRAIN[@]}" --policy.next_gate_weight=1
+NG=$OUT/next_gate/train/checkpoints
+fishbot-benchmark --suite=val --policy.path=$NG/001000/pretrained_model '--labels=[next_1000]' "${BENCH[@]}" \
+  --output_dir=docs/results/val-kinematic-generalist-next
+python experiments/generalist/label_spread.py outputs/datasets/fishbot/broad_train_next
