@@ -462,8 +462,7 @@ def check_gate_labels(config: ImagePolicyConfig, meta: Any) -> None:
             f"{config.type} with train_stage={stage!r} trains the gate decoder, but the dataset "
             f"has no '{schema.KEY_GATE_POSE}' feature; {fix}"
         )
-    valid = (meta.stats or {}).get(schema.KEY_GATE_POSE_VALID, {}).get("max")
-    if valid is not None and float(np.max(valid)) <= 0:
+    if no_flagged_frame(meta, schema.KEY_GATE_POSE_VALID):
         raise ValueError(
             f"{config.type} with train_stage={stage!r} trains the gate decoder, but no frame of "
             f"the dataset is labelled ('{schema.KEY_GATE_POSE_VALID}' is 0 everywhere); {fix}"
@@ -498,10 +497,15 @@ def check_next_gate_labels(config: ImagePolicyConfig, meta: Any) -> None:
             f"{what}, but the dataset has no {' or '.join(repr(k) for k in missing)}: it was recorded "
             f"before fishbot wrote the next gate's label. Record it again with this fishbot, or {fix}"
         )
-    valid = (meta.stats or {}).get(schema.KEY_GATE_POSE_NEXT_VALID, {}).get("max")
-    if valid is not None and float(np.max(valid)) <= 0:
+    if no_flagged_frame(meta, schema.KEY_GATE_POSE_NEXT_VALID):
         raise ValueError(
             f"{what}, but no frame of the dataset has a next gate labelled "
             f"('{schema.KEY_GATE_POSE_NEXT_VALID}' is 0 everywhere: unlabelled frames, or tracks of one "
             f"gate); record labelled data on tracks of two gates or more, or {fix}"
         )
+
+
+def no_flagged_frame(meta: Any, flag: str) -> bool:
+    """Whether the dataset's stats say the label flag ``flag`` is 0 on every frame (False without stats)."""
+    valid = (meta.stats or {}).get(flag, {}).get("max")
+    return valid is not None and float(np.max(valid)) <= 0
