@@ -197,7 +197,12 @@ def _atomic_write(path: Path, data: dict[str, Any]) -> None:
 
 def trial_scene(condition: Condition, motion_mode: str) -> dict[str, Any]:
     """What a trial file must have been run on: the condition's definition and the motion mode."""
-    return {"condition_spec": json.loads(json.dumps(asdict(condition))), "motion_mode": motion_mode}
+    spec = asdict(condition)
+    if spec["look"] is None:
+        del spec[
+            "look"
+        ]  # a condition in the default look reads as before a look existed: its trials stay valid
+    return {"condition_spec": json.loads(json.dumps(spec)), "motion_mode": motion_mode}
 
 
 def load_trial(path: Path, strategy: Strategy, scene: dict[str, Any]) -> dict[str, Any] | None:

@@ -1,6 +1,7 @@
 """Benchmark suites: named lists of conditions, read from the one suite file ``suites.yaml``.
 
-A :class:`Condition` is one scene family (task, school size, water) run for a number of seeded trials;
+A :class:`Condition` is one scene family (task, school size, water or a fixed look) run for a number of
+seeded trials;
 :meth:`Condition.trial_config` gives the exact env options (``SchoolConfig``) of trial ``k``.
 """
 
@@ -16,10 +17,14 @@ import yaml
 
 from fishbot.envs.randomization import Randomization
 from fishbot.envs.school import SchoolConfig
+from fishbot.sim.scene import SceneConfig
 from fishbot.tracks import TrackSpec, get_track_spec
 
 SUITE_FILE = "suites.yaml"
 """The suite file, shipped inside ``fishbot.benchmark``."""
+LOOK_FIELDS = ("water_rgb", "fog_end", "light", "gate_rgb", "distractors", "camera_noise", "camera_blur")
+"""The :class:`~fishbot.sim.scene.SceneConfig` fields a condition's ``look`` may set (the scene's
+appearance; image size and timestep stay the env's)."""
 
 
 @dataclass(frozen=True)
@@ -44,10 +49,28 @@ class Condition:
     the trials of a deterministic env differ. ``water`` always jitters the start."""
     episode_length: int | None = None
     """Time limit in steps; None: the track's default."""
+    look: dict[str, Any] | None = None
+    """A fixed look, the same in every trial: fields of :class:`~fishbot.sim.scene.SceneConfig` among
+    :data:`LOOK_FIELDS` (water colour, fog, light, gate colour, distractors, camera noise and blur);
+    None: the default look. It does not combine with ``water``, whose draws would replace it."""
 
     def __post_init__(self) -> None:
         if self.trials < 1 or self.n_fish < 1:
             raise ValueError(f"condition {self.name!r}: trials and n_fish must be >= 1")
+        if self.look is not None:
+            unknown = set(self.look) - set(LOOK_FIELDS)
+            if unknown:
+                raise ValueError(
+                    f"condition {self.name!r}: unknown look keys {sorted(unknown)}; "
+                    f"a look sets {list(LOOK_FIELDS)}"
+                )
+            if self.water is not None:
+                raise ValueError(
+                    f"condition {self.name!r}: give either water (drawn) or look (fixed), not both"
+                )
+            scene = self.scene()
+            if scene is not None:  # always, with a look: a bad value fails when the suite is read
+                scene.validate()
         if self.water is not None:
             unknown = set(self.water) - {f.name for f in dataclasses.fields(Randomization)}
             if unknown:
@@ -69,9 +92,17 @@ class Condition:
         ranges: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in self.water.items()}
         return Randomization(**ranges)
 
+    def scene(self) -> SceneConfig | None:
+        """The condition's fixed look as a scene config, or None for the default look."""
+        if self.look is None:
+            return None
+        look: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in self.look.items()}
+        return SceneConfig(**look)
+
     def trial_config(self, trial: int) -> SchoolConfig:
         """The env options of trial ``trial`` (motion mode, observations and image size at their defaults)."""
         return SchoolConfig(
+            scene=self.scene(),
             n_fish=self.n_fish,
             task=self.track_spec(trial),
             randomize=self.water is not None or self.start_jitter,

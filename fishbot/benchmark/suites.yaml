@@ -160,8 +160,48 @@ school5:
   conditions:
     - {name: random_school5, task: "random:{seed},n_gates=10", n_fish: 5, trials: 6, seed: 1030000, start_jitter: true}
 
+# The appearance-shift study (experiments/appearance_shift): tracks like fishbot_shift_train's, in its
+# default look (step 0) and with one look parameter shifted per condition, three steps from near to far
+# outside training. Every condition flies the same six tracks and starts (one seed block), so two
+# conditions differ in their look alone. Its seeds are in no recipe and no other suite (tests/benchmark).
+shift:
+  description: >-
+    Graded appearance shift: six seeded random tracks of 6 gates (start jitter) flown in the default
+    look and with one of water hue, fog distance, light, gate colour, distractor objects, camera noise
+    or camera blur shifted, three steps each. One fish; every condition has the same tracks.
+  conditions:
+    - &shift_none {name: none, task: "random:{seed},n_gates=6", n_fish: 1, trials: 6, seed: 1100000, start_jitter: true}
+    - {<<: *shift_none, name: water_hue_1, look: {water_rgb: [0.05, 0.21, 0.38]}}
+    - {<<: *shift_none, name: water_hue_2, look: {water_rgb: [0.05, 0.073, 0.38]}}
+    - {<<: *shift_none, name: water_hue_3, look: {water_rgb: [0.275, 0.05, 0.38]}}
+    - {<<: *shift_none, name: fog_1, look: {fog_end: 18.0}}
+    - {<<: *shift_none, name: fog_2, look: {fog_end: 11.0}}
+    - {<<: *shift_none, name: fog_3, look: {fog_end: 7.0}}
+    - {<<: *shift_none, name: light_1, look: {light: 0.35}}
+    - {<<: *shift_none, name: light_2, look: {light: 0.2}}
+    - {<<: *shift_none, name: light_3, look: {light: 0.1}}
+    - {<<: *shift_none, name: gate_colour_1, look: {gate_rgb: [0.85, 0.409, 0.06]}}
+    - {<<: *shift_none, name: gate_colour_2, look: {gate_rgb: [0.85, 0.738, 0.06]}}
+    - {<<: *shift_none, name: gate_colour_3, look: {gate_rgb: [0.172, 0.85, 0.06]}}
+    - {<<: *shift_none, name: distractors_1, look: {distractors: 1}}
+    - {<<: *shift_none, name: distractors_2, look: {distractors: 2}}
+    - {<<: *shift_none, name: distractors_3, look: {distractors: 4}}
+    - {<<: *shift_none, name: camera_noise_1, look: {camera_noise: 6.0}}
+    - {<<: *shift_none, name: camera_noise_2, look: {camera_noise: 15.0}}
+    - {<<: *shift_none, name: camera_noise_3, look: {camera_noise: 30.0}}
+    - {<<: *shift_none, name: camera_blur_1, look: {camera_blur: 0.8}}
+    - {<<: *shift_none, name: camera_blur_2, look: {camera_blur: 1.5}}
+    - {<<: *shift_none, name: camera_blur_3, look: {camera_blur: 2.5}}
+
 smoke:
   description: A short straight track with 2 fish (2 trials) and a short random track (tests, quick checks).
   conditions:
     - {name: short, task: short, n_fish: 2, trials: 2, seed: 0}
     - {name: short_random, task: "random:{seed},n_gates=3,spacing=6.0", n_fish: 1, trials: 1, seed: 990000}
+
+# The appearance-shift study's toy size (tests): a short track in the default look and one shifted look.
+shift_smoke:
+  description: A short straight track in the default look and with camera noise (tests of the shift study).
+  conditions:
+    - &shift_smoke_none {name: none, task: short, n_fish: 1, trials: 1, seed: 990100, start_jitter: true}
+    - {<<: *shift_smoke_none, name: camera_noise_1, look: {camera_noise: 15.0}}

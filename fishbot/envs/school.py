@@ -29,6 +29,10 @@ from fishbot.tracks import DEFAULT_TRACK, GateSize, TrackSpec, build_track, get_
 
 __all__ = ["MOTION_MODES", "FishSchool", "NeighbourSensor", "Randomization", "SchoolConfig"]
 
+CAMERA_NOISE_STREAM = 0xC4A3
+"""Second word of the FPV pixel noise's seed, ``[reset seed, CAMERA_NOISE_STREAM]``
+(``SceneConfig.camera_noise``): a stream of its own, so the noise moves no other draw."""
+
 
 @dataclass(frozen=True)
 class SchoolConfig:
@@ -181,9 +185,11 @@ class FishSchool:
         )
         self.rng = np.random.default_rng()
         self.sensor_rng = np.random.default_rng()  # the sensor noise's own stream: no other draw moves
+        self.camera_rng = np.random.default_rng()  # the FPV pixel noise's own stream, likewise
         self._environment_state: np.ndarray | None = None
         self.randomization_values: dict[str, list[float] | float] = {}
         self._last_fpv: list[np.ndarray | None] = [None] * self.n_fish
+        self._fpv_step = [0] * self.n_fish  # the step each cached frame was taken at
 
     # --- episode ----------------------------------------------------------------------------------
     def reset(self, seed: int | None = None, *, sensor_seed: int | None = None) -> None:
@@ -191,15 +197,17 @@ class FishSchool:
 
         Args:
             seed: re-seeds the school's generator (all fish share it); None keeps it going.
-            sensor_seed: re-seeds the neighbour sensor's noise as ``[sensor_seed, NOISE_STREAM]``
-                (default: ``seed``; the wrappers pass their reset seed here, as their ``np_random``
-                is the school's generator); None for both keeps it going.
+            sensor_seed: re-seeds the neighbour sensor's noise as ``[sensor_seed, NOISE_STREAM]`` and
+                the FPV pixel noise as ``[sensor_seed, CAMERA_NOISE_STREAM]`` (default: ``seed``; the
+                wrappers pass their reset seed here, as their ``np_random`` is the school's
+                generator); None for both keeps them going.
         """
         if seed is not None:
             self.rng = np.random.default_rng(seed)
         sensor_seed = seed if sensor_seed is None else sensor_seed
         if sensor_seed is not None:
             self.sensor_rng = np.random.default_rng([sensor_seed, NOISE_STREAM])
+            self.camera_rng = np.random.default_rng([sensor_seed, CAMERA_NOISE_STREAM])
         self.task.reset()
         self._last_fpv = [None] * self.n_fish
         start = self.default_start.copy()
@@ -348,12 +356,27 @@ class FishSchool:
         return self._environment_state.copy()
 
     def fpv(self, i: int) -> np.ndarray:
-        """FPV frame of fish ``i``; a finished fish keeps its last frame (nothing to see, no cost)."""
+        """FPV frame of fish ``i``; a finished fish keeps its last frame (nothing to see, no cost).
+
+        The scene's ``camera_blur``, then its ``camera_noise``, are applied to the render; with noise,
+        a second call in the same step returns the same frame (one exposure per step).
+        """
         last = self._last_fpv[i]
-        if last is not None and self.task.done[i]:
+        cfg = self.scene_config
+        if last is not None and (
+            self.task.done[i] or (cfg.camera_noise > 0 and self._fpv_step[i] == self.task.steps)
+        ):
             return last
         img = self.physics.render_fpv(i)
+        if cfg.camera_blur > 0:
+            import cv2  # only when blurring: importing the env does not load OpenCV
+
+            img = cv2.GaussianBlur(img, (0, 0), sigmaX=float(cfg.camera_blur))
+        if cfg.camera_noise > 0:
+            noisy = img + self.camera_rng.normal(0.0, float(cfg.camera_noise), img.shape)
+            img = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
         self._last_fpv[i] = img
+        self._fpv_step[i] = self.task.steps
         return img
 
     def info(self, fish: int | None = None) -> dict:

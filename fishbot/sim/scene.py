@@ -61,6 +61,24 @@ def gate_body(k: int) -> str:
 ACTUATED_AXES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 """Per-fish velocity servos (body frame); roll and pitch servos are held at 0 (self-stabilisation)."""
 
+MAX_DISTRACTORS = 8
+"""Most distractor objects per gate (``SceneConfig.distractors``)."""
+DISTRACTOR_STREAM = 0xD157
+"""Second word of the distractors' seed, ``[track seed, DISTRACTOR_STREAM]``: the same track always gets
+the same objects, and no other draw moves."""
+DISTRACTOR_KINDS = ("seaweed", "rock", "frame")
+"""Distractor kinds, taken in turn over all of a track's objects (gate by gate)."""
+DISTRACTOR_CLEARANCE = 2.0
+"""Least horizontal distance (m) from any part of a distractor to the fish's path (start, then the gates
+in order), so none stands in an opening; a gate wider than 3 m pushes it out to half its width + 0.5 m."""
+DISTRACTOR_BAND = 4.0
+"""Width (m) of the band beyond the clearance where a distractor's nearest edge lies (2-6 m by default)."""
+
+
+def distractor_body(k: int, j: int) -> str:
+    """Body name of distractor ``j`` beside gate ``k``."""
+    return f"distractor_{k}_{j}"
+
 
 @dataclass(frozen=True)
 class SceneConfig:
@@ -86,6 +104,17 @@ class SceneConfig:
     """Gate frame colour (red, as in the paper)."""
     timestep: float = 0.01
     """Physics timestep (s)."""
+    light: float | None = None
+    """Sun's diffuse intensity, the same on all three channels, in [0, 2]; None keeps the default
+    slightly blue-green sun (0.55, 0.6, 0.6)."""
+    distractors: int = 0
+    """Visual-only objects placed beside the track per gate, in [0, 8] (0: none): seaweed, rocks and
+    yellow frames in turn, 2-6 m to the side of each gate, never in the fish's path and never touched."""
+    camera_noise: float = 0.0
+    """Standard deviation of Gaussian noise added to every FPV pixel, in 8-bit levels (0-255 scale),
+    in [0, 128]; seeded by the reset seed on a stream of its own."""
+    camera_blur: float = 0.0
+    """Sigma (pixels) of a Gaussian blur on every FPV frame, in [0, 10]; applied before the noise."""
 
     def validate(self) -> None:
         """Raise ValueError on invalid values."""
@@ -97,6 +126,22 @@ class SceneConfig:
             raise ValueError(f"fpv_fovy must be in [10, 160] degrees, got {self.fpv_fovy!r}")
         if not 0 <= self.fog_start < self.fog_end:
             raise ValueError(f"need 0 <= fog_start < fog_end, got {self.fog_start}, {self.fog_end}")
+        if self.light is not None and not (_is_real(self.light) and 0.0 <= self.light <= 2.0):
+            raise ValueError(f"light must be None or in [0, 2], got {self.light!r}")
+        d = self.distractors
+        if not isinstance(d, int | np.integer) or isinstance(d, bool) or not 0 <= d <= MAX_DISTRACTORS:
+            raise ValueError(f"distractors must be an integer in [0, {MAX_DISTRACTORS}] per gate, got {d!r}")
+        if not (_is_real(self.camera_noise) and 0.0 <= self.camera_noise <= 128.0):
+            raise ValueError(f"camera_noise must be in [0, 128] 8-bit levels, got {self.camera_noise!r}")
+        if not (_is_real(self.camera_blur) and 0.0 <= self.camera_blur <= 10.0):
+            raise ValueError(f"camera_blur must be in [0, 10] pixels, got {self.camera_blur!r}")
+
+
+def _is_real(v: object) -> bool:
+    """A finite int or float (not a bool)."""
+    return (
+        isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool) and math.isfinite(v)
+    )
 
 
 def _f(*v: float) -> str:
@@ -192,24 +237,101 @@ def _fish_xml(i: int) -> str:
     </body>"""
 
 
-def _gate_xml(k: int, pos: np.ndarray, yaw: float, track: Track) -> str:
-    g = track.spec.gate
+def _frame_bars(g: GateSize) -> dict[str, tuple[tuple[float, ...], tuple[float, ...]]]:
+    """Local (position, half size) of a gate frame's four bars; the frame is the local y-z plane."""
     w2, h2, b2 = g.width / 2, g.height / 2, g.bar / 2
-    # The gate plane is the body's local y-z plane; passage is along local +x.
-    q = euler_to_quat(np.array([0.0, 0.0, yaw]))
-    n = gate_body(k)
-    bars = {
+    return {
         "top": ((0, 0, h2 + b2), (b2, w2 + 2 * b2, b2)),
         "bottom": ((0, 0, -h2 - b2), (b2, w2 + 2 * b2, b2)),
         "left": ((0, w2 + b2, 0), (b2, b2, h2)),
         "right": ((0, -w2 - b2, 0), (b2, b2, h2)),
     }
+
+
+def _gate_xml(k: int, pos: np.ndarray, yaw: float, track: Track) -> str:
+    # The gate plane is the body's local y-z plane; passage is along local +x.
+    q = euler_to_quat(np.array([0.0, 0.0, yaw]))
+    n = gate_body(k)
+    bars = _frame_bars(track.spec.gate)
     geoms = "\n".join(
         f'      <geom name="{n}_{side}" type="box" pos="{_f(*p)}" size="{_f(*s)}" material="gate_mat"'
         f' contype="1" conaffinity="1" group="0"/>'
         for side, (p, s) in bars.items()
     )
     return f'    <body name="{n}" pos="{_f(*pos)}" quat="{_f(*q)}">\n{geoms}\n    </body>'
+
+
+def _path_distance(xy: np.ndarray, path: np.ndarray) -> float:
+    """Horizontal distance (m) from point ``xy`` to the polyline ``path`` (M, 2)."""
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    t = np.clip(((xy - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-12), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + t[:, None] * ab - xy, axis=1)))
+
+
+def _distractors_xml(track: Track, per_gate: int) -> str:
+    """Visual-only objects beside each gate (no contacts, so dynamics and gate passes are unchanged).
+
+    Drawn in a fixed order from ``[track seed, DISTRACTOR_STREAM]``: per object its size, then its
+    place: an along-track offset within half the distance to the next gate (±3 m for the last gate)
+    and a lateral offset, on a random side, of 2-6 m from the gate's centre line to the object's
+    nearest edge. A place closer than the clearance to the fish's path (start, then the gates in
+    order) is drawn again; an object with no free place in 100 draws is left out.
+    """
+    rng = np.random.default_rng([int(track.spec.seed), DISTRACTOR_STREAM])
+    gates, g = track.gate_pos, track.spec.gate
+    clear = max(DISTRACTOR_CLEARANCE, g.width / 2 + g.bar + 0.5)
+    path = np.vstack([track.start_pos[None, :2], gates[track.sequence, :2]])
+    if len(path) < 2:
+        path = np.vstack([path, path])
+    bodies = []
+    for k in range(len(gates)):
+        yaw = float(track.gate_yaw[k])
+        fwd = np.array([math.cos(yaw), math.sin(yaw)])
+        left = np.array([-math.sin(yaw), math.cos(yaw)])
+        along = float(np.linalg.norm(gates[k + 1, :2] - gates[k, :2])) / 2 if k + 1 < len(gates) else 3.0
+        for j in range(per_gate):
+            kind = DISTRACTOR_KINDS[(k * per_gate + j) % len(DISTRACTOR_KINDS)]
+            if kind == "seaweed":
+                height, radius = rng.uniform(1.5, 3.0), rng.uniform(0.06, 0.12)
+                reach = radius
+            elif kind == "rock":
+                half = rng.uniform(0.3, 0.8, size=3)
+                reach = float(max(half[0], half[1]))
+            else:
+                frame_yaw = rng.uniform(-math.pi, math.pi)
+                reach = g.width / 2 + g.bar  # the top bar's half length
+            for _ in range(100):
+                a = rng.uniform(-along, along)
+                side = 1.0 if rng.random() < 0.5 else -1.0
+                lateral = side * (rng.uniform(clear, clear + DISTRACTOR_BAND) + reach)
+                xy = gates[k, :2] + a * fwd + lateral * left
+                if _path_distance(xy, path) - reach >= clear:
+                    break
+            else:
+                continue
+            n = distractor_body(k, j)
+            if kind == "seaweed":
+                geoms = (
+                    f'      <geom name="{n}_stem" type="capsule" fromto="0 0 0 0 0 {height:.6g}"'
+                    f' size="{radius:.6g}" rgba="0.2 0.5 0.15 1" contype="0" conaffinity="0" group="0"/>'
+                )
+                pos, q = (*xy, 0.0), (1.0, 0.0, 0.0, 0.0)
+            elif kind == "rock":
+                geoms = (
+                    f'      <geom name="{n}_rock" type="ellipsoid" size="{_f(*half)}"'
+                    f' rgba="0.42 0.42 0.4 1" contype="0" conaffinity="0" group="0"/>'
+                )
+                pos, q = (*xy, 0.0), (1.0, 0.0, 0.0, 0.0)  # half sunk in the sand
+            else:
+                geoms = "\n".join(
+                    f'      <geom name="{n}_{bar}" type="box" pos="{_f(*p)}" size="{_f(*s)}"'
+                    f' material="distractor_frame_mat" contype="0" conaffinity="0" group="0"/>'
+                    for bar, (p, s) in _frame_bars(g).items()
+                )
+                pos, q = (*xy, float(gates[k, 2])), tuple(euler_to_quat(np.array([0.0, 0.0, frame_yaw])))
+            bodies.append(f'    <body name="{n}" pos="{_f(*pos)}" quat="{_f(*q)}">\n{geoms}\n    </body>')
+    return "".join(f"\n{b}" for b in bodies)
 
 
 def build_mjcf(track: Track, n_fish: int, config: SceneConfig) -> str:
@@ -246,6 +368,14 @@ def build_mjcf(track: Track, n_fish: int, config: SceneConfig) -> str:
             )
     overview_h = max(25.0, 1.2 * span)
     wr, wg, wb = config.water_rgb
+    sun = "0.55 0.6 0.6" if config.light is None else _f(config.light, config.light, config.light)
+    # Only with distractors: the default scene's text stays as it was.
+    distractors = _distractors_xml(track, config.distractors) if config.distractors else ""
+    frame_mat = (
+        '\n    <material name="distractor_frame_mat" rgba="0.95 0.8 0.1 1" specular="0.1" emission="0.25"/>'
+        if config.distractors
+        else ""
+    )
     xml = f"""<mujoco model="fishbot_gates">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{config.timestep}" integrator="implicitfast" density="1000" viscosity="0.0009"
@@ -266,16 +396,16 @@ def build_mjcf(track: Track, n_fish: int, config: SceneConfig) -> str:
     <texture name="sand_tex" type="2d" builtin="checker" rgb1="0.54 0.5 0.36" rgb2="0.5 0.46 0.33"
              mark="random" random="0.15" markrgb="0.4 0.37 0.26" width="128" height="128"/>
     <material name="sand_mat" texture="sand_tex" texrepeat="{span / 2:.1f} {span / 2:.1f}" specular="0"/>
-    <material name="gate_mat" rgba="{_f(*config.gate_rgb)} 1" specular="0.1" emission="0.25"/>
+    <material name="gate_mat" rgba="{_f(*config.gate_rgb)} 1" specular="0.1" emission="0.25"/>{frame_mat}
   </asset>
   <worldbody>
     <light name="sun" pos="{_f(centre[0], centre[1], 40)}" dir="0 0.2 -1" directional="true"
-           diffuse="0.55 0.6 0.6" castshadow="false"/>
+           diffuse="{sun}" castshadow="false"/>
     <geom name="seabed" type="plane" pos="{_f(centre[0], centre[1], 0)}" size="{_f(half[0], half[1], 5)}"
           material="sand_mat" contype="1" conaffinity="1" group="0"/>
     <camera name="overview" pos="{_f(centre[0], centre[1], overview_h)}" xyaxes="1 0 0 0 1 0" fovy="70"/>
 {gates}
-{fish}
+{fish}{distractors}
   </worldbody>
   <actuator>
 {chr(10).join(acts)}
