@@ -37,8 +37,9 @@ from typing import Any
 import yaml
 
 from fishbot.benchmark.report import wilson_interval
-from fishbot.benchmark.suites import get_suite
+from fishbot.benchmark.suites import Condition, get_suite
 from fishbot.recipes import recipe_path
+from fishbot.sim.scene import SceneConfig
 from fishbot.training import TrainConfig, split_passthrough, train
 from fishbot.training.configuration import DatasetArgs, PolicyArgs
 
@@ -215,6 +216,28 @@ def family_steps(conditions: list[str]) -> dict[str, list[str]]:
     return {f: ["none", *sorted(cs, key=lambda c: int(c.rsplit("_", 1)[1]))] for f, cs in fams.items()}
 
 
+def look_text(look: dict[str, Any] | None) -> str:
+    """A condition's look in a table cell: ``fog_end 7``, ``water_rgb 0.05/0.21/0.38``."""
+
+    def value(v: Any) -> str:
+        return "/".join(f"{x:g}" for x in v) if isinstance(v, list | tuple) else f"{v:g}"
+
+    return ", ".join(f"{k} {value(v)}" for k, v in look.items()) if look else "training look"
+
+
+def shift_ticks(conditions: tuple[Condition, ...], fams: dict[str, list[str]]) -> dict[str, list[str]]:
+    """Per family, the shifted value at each step where it is one number (step 0: the scene's default)."""
+    look = {c.name: c.look or {} for c in conditions}
+    out = {}
+    for fam, conds in fams.items():
+        (field,) = look[conds[1]]
+        default = getattr(SceneConfig(), field)
+        values = [0.55 if default is None else default, *(look[c][field] for c in conds[1:])]  # sun 0.55
+        if all(isinstance(v, int | float) for v in values):
+            out[fam] = [f"{v:g}" for v in values]
+    return out
+
+
 def cell(summaries: list[dict[str, Any]], condition: str) -> dict[str, Any]:
     """Mean over seeds of the gate rate, its seed-to-seed spread and the pooled trials' Wilson interval."""
     rates = [
@@ -284,6 +307,7 @@ def plot(
     fams: dict[str, list[str]],
     keys: list,
     path: Path,
+    ticks: dict[str, list[str]] | None = None,
 ) -> None:
     """Gate rate against shift step, one panel per family, one line per strategy (bars: seed spread)."""
     import matplotlib
@@ -308,7 +332,7 @@ def plot(
                 alpha=0.08,
             )
         ax.set_title(fam.replace("_", " "), fontsize=9)
-        ax.set_xticks(range(len(conds)), [str(k) for k in range(len(conds))])
+        ax.set_xticks(range(len(conds)), (ticks or {}).get(fam) or [str(k) for k in range(len(conds))])
         ax.set_ylim(0, 102)
         ax.grid(alpha=0.3)
     for ax in axes.flat[len(fams) :]:
@@ -316,7 +340,7 @@ def plot(
     for ax in axes[:, 0]:
         ax.set_ylabel("gates passed (%)")
     for ax in axes[-1]:
-        ax.set_xlabel("shift step")
+        ax.set_xlabel("shift step (value)")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower right", fontsize=8, ncol=2)
     fig.tight_layout()
@@ -335,42 +359,32 @@ def report(results: Path, out: Path, suite_name: str) -> str:
     cells = {k: {c: cell(v, c) for c in conditions} for k, v in groups.items()}
     order = [(s, b) for b in BUDGETS for s in STRATEGIES if (s, b) in cells]
     full = [k for k in order if k[1] == 100]
+    looks = {c.name: look_text(c.look) for c in get_suite(suite_name).conditions}
+
+    def table(keys: list[tuple[str, int]], header: list[str]) -> list[str]:
+        rows = ["| shift | step | look | " + " | ".join(header) + " |", "|---|---:|---|" + "---|" * len(keys)]
+        for fam, conds in [("none", ["none"]), *[(f, c[1:]) for f, c in fams.items()]]:
+            for c in conds:
+                step = 0 if c == "none" else int(c.rsplit("_", 1)[1])
+                cells_ = " | ".join(fmt(cells[k][c]) for k in keys)
+                rows.append(f"| {fam.replace('_', ' ')} | {step} | {looks[c]} | {cells_} |")
+        return rows
+
     lines = [
         f"Gates passed (%) on the `{suite_name}` suite: the mean over training seeds "
         "(± half the seed-to-seed range; the 95 % Wilson interval of the pooled trials). "
         "Step 0 is the training look.",
         "",
-        "| shift | step | " + " | ".join(f"{s} ({len(groups[(s, b)])} seeds)" for s, b in full) + " |",
-        "|---|---:|" + "---|" * len(full),
+        *table(full, [f"{s} ({len(groups[(s, b)])} seeds)" for s, b in full]),
     ]
-    for fam, conds in [("none", ["none"]), *[(f, c[1:]) for f, c in fams.items()]]:
-        for c in conds:
-            step = 0 if c == "none" else int(c.rsplit("_", 1)[1])
-            lines.append(
-                f"| {fam.replace('_', ' ')} | {step} | " + " | ".join(fmt(cells[k][c]) for k in full) + " |"
-            )
     budget = [k for k in order if k[0] in BUDGET_STRATEGIES] + [k for k in full if k[0] == REFERENCE]
     if any(k[1] != 100 for k in budget):
-        lines += [
-            "",
-            "Label budget (labelled share of the frames in brackets), same cells:",
-            "",
-            "| shift | step | "
-            + " | ".join(
-                f"{s} {b} % ({100 * groups[(s, b)][0]['labelled_frames']:.1f} %)" if s != REFERENCE else s
-                for s, b in budget
-            )
-            + " |",
-            "|---|---:|" + "---|" * len(budget),
+        header = [
+            f"{s} {b} % ({100 * groups[(s, b)][0]['labelled_frames']:.1f} %)" if s != REFERENCE else s
+            for s, b in budget
         ]
-        for fam, conds in [("none", ["none"]), *[(f, c[1:]) for f, c in fams.items()]]:
-            for c in conds:
-                step = 0 if c == "none" else int(c.rsplit("_", 1)[1])
-                lines.append(
-                    f"| {fam.replace('_', ' ')} | {step} | "
-                    + " | ".join(fmt(cells[k][c]) for k in budget)
-                    + " |"
-                )
+        lines += ["", "Label budget (labelled share of the frames in brackets), same cells:", ""]
+        lines += table(budget, header)
     lines += [
         "",
         "Verdicts (a difference counts where it exceeds both zero-shift seed spreads and the intervals):",
@@ -381,9 +395,10 @@ def report(results: Path, out: Path, suite_name: str) -> str:
     minutes = ", ".join(f"{k} {v:.0f}" for k, v in wall.items())
     lines += ["", f"Wall time of the {len(summaries)} runs (this machine, min): {minutes}."]
     out.mkdir(parents=True, exist_ok=True)
-    plot(cells, fams, full, out / "shift.png")
+    ticks = shift_ticks(get_suite(suite_name).conditions, fams)
+    plot(cells, fams, full, out / "shift.png", ticks)
     if any(k[1] != 100 for k in budget):
-        plot(cells, fams, budget, out / "budget.png")
+        plot(cells, fams, budget, out / "budget.png", ticks)
     text = "\n".join(lines) + "\n"
     (out / "shift.md").write_text(text)
     return text

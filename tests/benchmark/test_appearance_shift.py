@@ -45,7 +45,9 @@ def test_a_difference_counts_only_beyond_the_seed_spread_and_the_intervals(tmp_p
         name = f"{r['run']['strategy']}-100-s{r['run']['seed']}"
         (results / f"{name}.json").write_text(json.dumps(r))
     text = STUDY["report"](results, tmp_path / "report", "shift_smoke")
-    assert "| none | 0 | 61 (±1; 54–67) | 60 (±1; 54–67) |" in text  # mean, half range, pooled Wilson
+    assert (
+        "| none | 0 | training look | 61 (±1; 54–67) | 60 (±1; 54–67) |" in text
+    )  # mean, half range, pooled Wilson
     assert "**BC_unc** vs BC_full: above it on camera_noise_1; below it on no condition" in text
     assert (tmp_path / "report" / "shift.png").stat().st_size > 10_000
     # Within the spread: the same numbers with a seed far off no longer count.
@@ -83,7 +85,7 @@ def test_the_stages_land_and_resume(tmp_path, capsys):
     for c in done["conditions"].values():
         assert c["gates_total"] == 3 and 0 <= c["gates_passed"] <= 3 and len(c["trial_gates"]) == 1
     assert done["labelled_frames"] == 1.0  # the 100 % budget records every label
-    assert "| none | 0 |" in (tmp_path / "report" / "shift.md").read_text()
+    assert "| none | 0 | training look |" in (tmp_path / "report" / "shift.md").read_text()
     checkpoint = Path(done["checkpoint"]) / "model.safetensors"
     stamp = checkpoint.stat().st_mtime_ns
     capsys.readouterr()
