@@ -199,9 +199,8 @@ def trial_scene(condition: Condition, motion_mode: str) -> dict[str, Any]:
     """What a trial file must have been run on: the condition's definition and the motion mode."""
     spec = asdict(condition)
     if spec["look"] is None:
-        del spec[
-            "look"
-        ]  # a condition in the default look reads as before a look existed: its trials stay valid
+        # A condition in the default look reads as before looks existed, so its old trial files stay valid.
+        del spec["look"]
     return {"condition_spec": json.loads(json.dumps(spec)), "motion_mode": motion_mode}
 
 

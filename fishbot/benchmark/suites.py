@@ -1,8 +1,8 @@
 """Benchmark suites: named lists of conditions, read from the one suite file ``suites.yaml``.
 
 A :class:`Condition` is one scene family (task, school size, water or a fixed look) run for a number of
-seeded trials;
-:meth:`Condition.trial_config` gives the exact env options (``SchoolConfig``) of trial ``k``.
+seeded trials; :meth:`Condition.trial_config` gives the exact env options (``SchoolConfig``) of trial
+``k``.
 """
 
 from __future__ import annotations

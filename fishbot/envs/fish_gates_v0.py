@@ -113,9 +113,9 @@ class FishGatesEnv(gym.Env):
     * ``control_dt`` (0.1 s), ``substeps`` (10): control period and physics substeps per step.
     * ``max_episode_steps``: time limit in steps.
     * ``task_params``: :class:`~fishbot.envs.task.TaskParams` (``stuck_time``, ``collision_penalty``...).
-    * ``scene``: :class:`~fishbot.sim.scene.SceneConfig`, the look (water, fog, gate colour, camera
-      sizes); its FPV size and timestep are replaced by ``fpv_width``/``fpv_height`` and
-      ``control_dt / substeps``.
+    * ``scene``: :class:`~fishbot.sim.scene.SceneConfig`, the look (water, fog, light, gate colour,
+      distractor objects, camera noise and blur, camera sizes); its FPV size and timestep are replaced by
+      ``fpv_width``/``fpv_height`` and ``control_dt / substeps``.
     * ``render_mode``: ``"rgb_array"`` or None (default).
     * ``render_camera``: ``"chase"`` (default) or ``"overview"``.
     * ``n_fish``: must be 1; :class:`FishSchoolVectorEnv` (``gym.make_vec``) swims more.
