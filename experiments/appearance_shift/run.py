@@ -385,9 +385,14 @@ def report(results: Path, out: Path, suite_name: str) -> str:
         ]
         lines += ["", "Label budget (labelled share of the frames in brackets), same cells:", ""]
         lines += table(budget, header)
+    spreads = ", ".join(
+        f"{key[0] if key[1] == 100 else f'{key[0]} {key[1]} %'} {100 * cells[key]['none']['spread']:.0f} "
+        f"({len(groups[key])} seeds)"
+        for key in order
+    )
+    lines += ["", f"Seed-to-seed range at zero shift (max − min, points): {spreads}.", ""]
     lines += [
-        "",
-        "Verdicts (a difference counts where it exceeds both zero-shift seed spreads and the intervals):",
+        "Verdicts (a difference counts where it exceeds both zero-shift seed ranges and the intervals):",
         "",
     ]
     lines += verdicts({k: cells[k] for k in order}, fams)
