@@ -33,7 +33,7 @@ from fishbot.benchmark.suites import Condition
 from fishbot.envs.school import FishSchool
 
 SEED0 = 1_900_000
-"""The probe's circle seeds (``SEED0 + k``): in no recipe and no suite."""
+"""The probe's circle seeds (``SEED0 + k``), none of them a suite's."""
 STEPS_SWUM = (0, 20, 40, 60)
 """Control steps swum straight ahead (0.1 s each) before the frame is taken."""
 SPEED = 1.0
