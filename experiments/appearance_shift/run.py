@@ -16,9 +16,9 @@ flies the ``shift`` suite once (``fishbot-benchmark``). The stages:
 3. ``report``: the table (``shift.md``), the plots (``shift.png``, ``budget.png``) and the verdicts, from
    the summaries alone (``--report_only`` runs just this stage).
 
-Runs go in this order: seed 0 of every strategy, then the other seeds, then the label budgets, so that a
-stopped study has reported the most useful runs first. Extra arguments after ``--`` go to every
-``lerobot-train`` call.
+Runs go in this order: seed 0 of every strategy, then the other seeds, then the label budgets (seed 0
+of each budget first), so that a stopped study has reported the most useful runs first. Extra arguments
+after ``--`` go to every ``lerobot-train`` call.
 """
 
 from __future__ import annotations
@@ -75,13 +75,17 @@ class Run:
 
 
 def plan_runs(strategies: list[str], budgets: list[int], seeds: list[int]) -> list[Run]:
-    """Every run, most useful first: seed 0 of each strategy, the other seeds, then the label budgets."""
+    """Every run, most useful first: seed 0 of each strategy, the other seeds, then the label budgets.
+
+    Within the budgets, seed 0 of every budget comes before the other seeds, so that a stopped study
+    has a row for each budget.
+    """
     full = [Run(s, 100, seed) for seed in seeds for s in strategies]
     low = [
         Run(s, b, seed)
+        for seed in seeds
         for b in budgets
         if b != 100
-        for seed in seeds
         for s in strategies
         if s in BUDGET_STRATEGIES
     ]
@@ -302,6 +306,37 @@ def verdicts(
     return lines
 
 
+def budget_verdicts(
+    cells: dict[tuple[str, int], dict[str, dict[str, Any]]], fams: dict[str, list[str]]
+) -> list[str]:
+    """Per labelled strategy, the label budget at which it first falls below the reference."""
+    ref = (REFERENCE, 100)
+    conds = list(dict.fromkeys(c for f in fams.values() for c in f))
+    lines = []
+    for strategy in BUDGET_STRATEGIES:
+        budgets = [b for b in BUDGETS if (strategy, b) in cells]  # 100, 10, 1: fewer labels each step
+        if ref not in cells or not budgets:
+            continue
+        counts, first = [], None
+        for b in budgets:
+            row = cells[(strategy, b)]
+            spread_a, spread_b = row["none"]["spread"], cells[ref]["none"]["spread"]
+            below = [c for c in conds if beats(cells[ref][c], row[c], spread_b, spread_a)]
+            counts.append(f"{len(below)} at {b} %")
+            if first is None and "none" in below:
+                first = (b, row["none"]["mean"], cells[ref]["none"]["mean"])
+        where = (
+            f"first at {first[0]} % labels ({100 * first[1]:.0f} % against {100 * first[2]:.0f} %)"
+            if first
+            else f"at none of the budgets measured ({', '.join(f'{b} %' for b in budgets)})"
+        )
+        lines.append(
+            f"- **{strategy}** falls below {REFERENCE} at zero shift {where}; conditions (of "
+            f"{len(conds)}) where it is below {REFERENCE}: {', '.join(counts)}."
+        )
+    return lines
+
+
 def plot(
     cells: dict[tuple[str, int], dict[str, dict[str, Any]]],
     fams: dict[str, list[str]],
@@ -396,6 +431,9 @@ def report(results: Path, out: Path, suite_name: str) -> str:
         "",
     ]
     lines += verdicts({k: cells[k] for k in order}, fams)
+    if any(k[1] != 100 for k in budget):
+        lines += ["", "Label budget (a step is ten times fewer labels):", ""]
+        lines += budget_verdicts(cells, fams)
     wall = {k: sum(s["wall_s"][k] for s in summaries) / 60 for k in ("record", "train", "benchmark")}
     minutes = ", ".join(f"{k} {v:.0f}" for k, v in wall.items())
     lines += ["", f"Wall time of the {len(summaries)} runs (this machine, min): {minutes}."]

@@ -23,12 +23,16 @@ def summary(strategy: str, seed: int, rates: dict[str, tuple[int, int]], labelle
 
 
 def test_runs_come_most_useful_first():
-    runs = STUDY["plan_runs"](["BC_unc", "BC_full", "BC_reg"], [100, 10], [0, 1])
+    runs = STUDY["plan_runs"](["BC_unc", "BC_full", "BC_reg"], [100, 10, 1], [0, 1])
     names = [r.name for r in runs]
     assert names[:3] == ["BC_unc-100-s0", "BC_full-100-s0", "BC_reg-100-s0"]
     assert names[3:6] == ["BC_unc-100-s1", "BC_full-100-s1", "BC_reg-100-s1"]
-    # Only the labelled strategies get the label budgets; BC_full needs no labels.
-    assert names[6:] == ["BC_unc-10-s0", "BC_reg-10-s0", "BC_unc-10-s1", "BC_reg-10-s1"]
+    # Only the labelled strategies get the label budgets (BC_full needs no labels), every budget's
+    # seed 0 before the other seeds.
+    assert names[6:] == [
+        *["BC_unc-10-s0", "BC_reg-10-s0", "BC_unc-1-s0", "BC_reg-1-s0"],
+        *["BC_unc-10-s1", "BC_reg-10-s1", "BC_unc-1-s1", "BC_reg-1-s1"],
+    ]
 
 
 def test_a_difference_counts_only_beyond_the_seed_spread_and_the_intervals(tmp_path):
@@ -56,6 +60,25 @@ def test_a_difference_counts_only_beyond_the_seed_spread_and_the_intervals(tmp_p
     (results / "BC_unc-100-s1.json").write_text(json.dumps(runs[1]))
     text = STUDY["report"](results, tmp_path / "report", "shift_smoke")
     assert "**BC_unc** vs BC_full: above it on no condition" in text
+
+
+def test_the_budget_step_is_where_labels_run_short(tmp_path):
+    results = tmp_path / "results"
+    results.mkdir()
+    # BC_full 80, 81 %; BC_unc level with it at 100 % and 10 % labels, 30 % at 1 %; BC_reg never below.
+    rows = {("BC_full", 100): (80, 81), ("BC_unc", 100): (80, 82), ("BC_unc", 10): (79, 81)}
+    rows |= {("BC_unc", 1): (30, 31), ("BC_reg", 100): (81, 81), ("BC_reg", 1): (80, 82)}
+    for (strategy, labelled), passed in rows.items():
+        for seed, p in enumerate(passed):
+            r = summary(strategy, seed, {"none": (p, 100), "camera_noise_1": (p, 100)}, labelled)
+            (results / f"{strategy}-{labelled}-s{seed}.json").write_text(json.dumps(r))
+    text = STUDY["report"](results, tmp_path / "report", "shift_smoke")
+    assert (
+        "**BC_unc** falls below BC_full at zero shift first at 1 % labels (30 % against 80 %); "
+        "conditions (of 2) where it is below BC_full: 0 at 100 %, 0 at 10 %, 2 at 1 %." in text
+    )
+    assert "**BC_reg** falls below BC_full at zero shift at none of the budgets measured (100 %, 1 %)" in text
+    assert (tmp_path / "report" / "budget.png").stat().st_size > 10_000
 
 
 def test_the_stages_land_and_resume(tmp_path, capsys):
