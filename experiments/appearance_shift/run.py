@@ -255,6 +255,7 @@ def cell(summaries: list[dict[str, Any]], condition: str) -> dict[str, Any]:
     return {
         "mean": mean,
         "spread": max(rates) - min(rates),
+        "seed_range": (min(rates), max(rates)),
         "ci95": (lo, hi),
         "seeds": len(rates),
         "passed": passed,
@@ -281,6 +282,16 @@ def beats(a: dict[str, Any], b: dict[str, Any], spread_a: float, spread_b: float
     return a["mean"] - b["mean"] > max(spread_a, spread_b) and a["ci95"][0] > b["ci95"][1]
 
 
+def seed_ranges(c: str, a: dict[str, dict[str, Any]], b: dict[str, dict[str, Any]]) -> str:
+    """Both rows' seed ranges at ``c``, and whether every seed of one is past every seed of the other.
+
+    The zero-shift spread is 0 where every seed saturates, and says little of the spread under a shift.
+    """
+    (a_lo, a_hi), (b_lo, b_hi) = a[c]["seed_range"], b[c]["seed_range"]
+    apart = "apart" if a_lo > b_hi or b_lo > a_hi else "overlap"
+    return f"{c} (seeds {100 * a_lo:.0f}–{100 * a_hi:.0f} vs {100 * b_lo:.0f}–{100 * b_hi:.0f}: {apart})"
+
+
 def verdicts(
     cells: dict[tuple[str, int], dict[str, dict[str, Any]]], fams: dict[str, list[str]]
 ) -> list[str]:
@@ -297,11 +308,12 @@ def verdicts(
         above = [c for f in fams.values() for c in f if beats(row[c], cells[ref][c], spread_a, spread_b)]
         below = [c for f in fams.values() for c in f if beats(cells[ref][c], row[c], spread_b, spread_a)]
         above, below = list(dict.fromkeys(above)), list(dict.fromkeys(below))
+        up = ", ".join(seed_ranges(c, row, cells[ref]) for c in above) or "no condition"
+        down = ", ".join(seed_ranges(c, row, cells[ref]) for c in below) or "no condition"
         lines.append(
-            f"- **{name}** vs {REFERENCE}: above it on {', '.join(above) or 'no condition'}; "
-            f"below it on {', '.join(below) or 'no condition'} (zero-shift seed spreads "
-            f"{100 * spread_a:.0f} and {100 * spread_b:.0f} points, {row['none']['seeds']} and "
-            f"{cells[ref]['none']['seeds']} seeds)."
+            f"- **{name}** vs {REFERENCE}: above it on {up}; below it on {down}. Zero-shift seed "
+            f"spreads {100 * spread_a:.0f} and {100 * spread_b:.0f} points, {row['none']['seeds']} and "
+            f"{cells[ref]['none']['seeds']} seeds."
         )
     return lines
 
@@ -427,7 +439,8 @@ def report(results: Path, out: Path, suite_name: str) -> str:
     )
     lines += ["", f"Seed-to-seed range at zero shift (max − min, points): {spreads}.", ""]
     lines += [
-        "Verdicts (a difference counts where it exceeds both zero-shift seed ranges and the intervals):",
+        "Verdicts (a difference counts where it exceeds both zero-shift seed ranges and the intervals; "
+        "the brackets give both seed ranges at that condition, and whether they are apart):",
         "",
     ]
     lines += verdicts({k: cells[k] for k in order}, fams)
@@ -470,17 +483,18 @@ def main(argv: list[str] | None = None) -> None:
     argv, extra = split_passthrough(sys.argv[1:] if argv is None else argv)
     a = p.parse_args(argv)
     out = Path(a.out)
+    text = None
     if not a.report_only:
         new = 0
         for run in plan_runs(a.strategies, a.budgets, a.seeds):
             if a.max_runs is not None and new >= a.max_runs:
                 break
-            path = Path(a.results) / f"{run.name}.json"
-            fresh = not path.is_file()
+            fresh = not (Path(a.results) / f"{run.name}.json").is_file()
             do_run(run, a, out, extra)
-            new += fresh
-            report(Path(a.results), Path(a.report), a.suite)  # every run lands in the report at once
-    print(report(Path(a.results), Path(a.report), a.suite))
+            if fresh:  # every run lands in the report at once
+                new += 1
+                text = report(Path(a.results), Path(a.report), a.suite)
+    print(report(Path(a.results), Path(a.report), a.suite) if text is None else text)
 
 
 if __name__ == "__main__":

@@ -52,7 +52,10 @@ def test_a_difference_counts_only_beyond_the_seed_spread_and_the_intervals(tmp_p
     assert (
         "| none | 0 | training look | 61 (±1; 54–67) | 60 (±1; 54–67) |" in text
     )  # mean, half range, pooled Wilson
-    assert "**BC_unc** vs BC_full: above it on camera_noise_1; below it on no condition" in text
+    assert (
+        "**BC_unc** vs BC_full: above it on camera_noise_1 (seeds 58–60 vs 20–22: apart); "
+        "below it on no condition" in text
+    )
     assert (tmp_path / "report" / "shift.png").stat().st_size > 10_000
     # Within the spread: the same numbers with a seed far off no longer count.
     runs[1]["conditions"]["none"]["gates_passed"] = 100
