@@ -282,6 +282,17 @@ def beats(a: dict[str, Any], b: dict[str, Any], spread_a: float, spread_b: float
     return a["mean"] - b["mean"] > max(spread_a, spread_b) and a["ci95"][0] > b["ci95"][1]
 
 
+def apart_from(
+    row: dict[str, dict[str, Any]], ref: dict[str, dict[str, Any]], fams: dict[str, list[str]]
+) -> tuple[list[str], list[str]]:
+    """The conditions where ``row`` is above ``ref``, and those where it is below, by :func:`beats`."""
+    spread_a, spread_b = row["none"]["spread"], ref["none"]["spread"]
+    conds = list(dict.fromkeys(c for f in fams.values() for c in f))
+    above = [c for c in conds if beats(row[c], ref[c], spread_a, spread_b)]
+    below = [c for c in conds if beats(ref[c], row[c], spread_b, spread_a)]
+    return above, below
+
+
 def seed_ranges(c: str, a: dict[str, dict[str, Any]], b: dict[str, dict[str, Any]]) -> str:
     """Both rows' seed ranges at ``c``, and whether every seed of one is past every seed of the other.
 
@@ -305,9 +316,7 @@ def verdicts(
             continue
         name = key[0] if key[1] == 100 else f"{key[0]} at {key[1]} % labels"
         spread_a, spread_b = row["none"]["spread"], cells[ref]["none"]["spread"]
-        above = [c for f in fams.values() for c in f if beats(row[c], cells[ref][c], spread_a, spread_b)]
-        below = [c for f in fams.values() for c in f if beats(cells[ref][c], row[c], spread_b, spread_a)]
-        above, below = list(dict.fromkeys(above)), list(dict.fromkeys(below))
+        above, below = apart_from(row, cells[ref], fams)
         up = ", ".join(seed_ranges(c, row, cells[ref]) for c in above) or "no condition"
         down = ", ".join(seed_ranges(c, row, cells[ref]) for c in below) or "no condition"
         lines.append(
@@ -323,7 +332,7 @@ def budget_verdicts(
 ) -> list[str]:
     """Per labelled strategy, the label budget at which it first falls below the reference."""
     ref = (REFERENCE, 100)
-    conds = list(dict.fromkeys(c for f in fams.values() for c in f))
+    n_conds = len({c for f in fams.values() for c in f})
     lines = []
     for strategy in BUDGET_STRATEGIES:
         budgets = [b for b in BUDGETS if (strategy, b) in cells]  # 100, 10, 1: fewer labels each step
@@ -332,8 +341,7 @@ def budget_verdicts(
         counts, first = [], None
         for b in budgets:
             row = cells[(strategy, b)]
-            spread_a, spread_b = row["none"]["spread"], cells[ref]["none"]["spread"]
-            below = [c for c in conds if beats(cells[ref][c], row[c], spread_b, spread_a)]
+            _, below = apart_from(row, cells[ref], fams)
             counts.append(f"{len(below)} at {b} %")
             if first is None and "none" in below:
                 first = (b, row["none"]["mean"], cells[ref]["none"]["mean"])
@@ -344,7 +352,7 @@ def budget_verdicts(
         )
         lines.append(
             f"- **{strategy}** falls below {REFERENCE} at zero shift {where}; conditions (of "
-            f"{len(conds)}) where it is below {REFERENCE}: {', '.join(counts)}."
+            f"{n_conds}) where it is below {REFERENCE}: {', '.join(counts)}."
         )
     return lines
 
