@@ -63,6 +63,11 @@ def test_a_difference_counts_only_beyond_the_seed_spread_and_the_intervals(tmp_p
     (results / "BC_unc-100-s1.json").write_text(json.dumps(runs[1]))
     text = STUDY["report"](results, tmp_path / "report", "shift_smoke")
     assert "**BC_unc** vs BC_full: above it on no condition" in text
+    # Seed ranges that share a point overlap; only one strictly past the other is apart.
+    seed_ranges = STUDY["seed_ranges"]
+    a, b = {"x": {"seed_range": (0.5, 0.78)}}, {"x": {"seed_range": (0.78, 0.9)}}
+    assert seed_ranges("x", a, b) == "x (seeds 50–78 vs 78–90: overlap)"
+    assert seed_ranges("x", b, {"x": {"seed_range": (0.2, 0.77)}}).endswith("apart)")
 
 
 def test_the_budget_step_is_where_labels_run_short(tmp_path):
